@@ -1,0 +1,76 @@
+"""Env steps per second at the default resolution, against bare SAPIEN physics + render.
+
+    .venv/bin/python benchmarks/bench_env.py [--steps N]
+
+"bare" is what any SAPIEN program pays for one control period: the same number of PhysX
+steps on the same scene, then one render and read-back of the camera picture. The env's
+overhead is the ratio of the two (target: at most 1.2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from homing.params import load_section
+from homing.sim import HomingEnv
+from homing.sim.config import WorldConfig
+
+
+def bare_step(env: HomingEnv) -> None:
+    scene, cam = env.world.scene, env.world.robot.camera
+    for _ in range(env.cfg.actions.substeps):
+        scene.step()
+    scene.update_render()
+    cam.take_picture()
+    cam.get_picture("Color")
+
+
+def timed(fn, n: int) -> float:
+    t0 = time.perf_counter()
+    for i in range(n):
+        fn(i)
+    return (time.perf_counter() - t0) / n
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=400)
+    parser.add_argument("--params", default="params.yaml")
+    args = parser.parse_args()
+
+    cfg = load_section(WorldConfig, "world", args.params)
+    env = HomingEnv(config=cfg)
+    actions = np.random.default_rng(0).integers(0, 3, args.steps)
+    env.reset(seed=0)
+    for _ in range(20):  # warm up: shader compilation, texture upload
+        env.step(2)
+
+    def env_step(i: int) -> None:
+        if i % 100 == 0:  # keep the robot in the open, as in training
+            env.reset(options={"pose": (0.3, 0.5, 0.0)})
+        env.step(int(actions[i]))
+
+    def bare(i: int) -> None:
+        if i % 100 == 0:
+            env.world.place(0.3, 0.5, 0.0)
+        env.world.robot.drive(*cfg.actions.wheels(int(actions[i])))
+        bare_step(env)
+
+    # Interleave rounds so that both see the same machine load.
+    t_env, t_bare = [], []
+    for _ in range(3):
+        t_env.append(timed(env_step, args.steps))
+        t_bare.append(timed(bare, args.steps))
+    e, b = min(t_env), min(t_bare)
+    cam = cfg.camera
+    print(f"env ({cam.width}x{cam.height}, {cfg.actions.substeps} physics steps per action)")
+    print(f"  env.step            {e * 1e3:7.3f} ms  ({1 / e:6.1f} steps/s)")
+    print(f"  bare physics+render {b * 1e3:7.3f} ms  ({1 / b:6.1f} steps/s)")
+    print(f"  overhead ratio      {e / b:7.3f}  (target <= 1.2)")
+
+
+if __name__ == "__main__":
+    main()

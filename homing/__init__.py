@@ -1,0 +1,1 @@
+"""Visual robot homing with Sarsa(lambda), JDM and RBF features."""

@@ -1,0 +1,73 @@
+"""The simulated world: a SAPIEN scene with the arena and the Khepera, stepped and rendered.
+
+It knows nothing of learning or of image features: wheel speeds in, ground-truth pose and
+camera image out.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sapien
+
+from homing.errors import SimError
+from homing.sim.config import WorldConfig
+from homing.sim.robot import Khepera
+from homing.sim.scene import build_arena
+
+SETUP_HINT = "run 'make setup' (it installs Mesa's lavapipe >= 24.3 for CPU rendering)"
+
+
+def _new_scene(timestep: float) -> sapien.Scene:
+    try:
+        scene = sapien.Scene()
+    except RuntimeError as err:  # raised when no Vulkan device (or too old a lavapipe) is found
+        raise SimError(
+            f"SAPIEN found no usable Vulkan rendering device ({err}); {SETUP_HINT}"
+        ) from None
+    scene.set_timestep(timestep)
+    return scene
+
+
+class World:
+    """Arena + robot + camera for one configuration."""
+
+    def __init__(self, cfg: WorldConfig):
+        self.cfg = cfg
+        self.scene = _new_scene(cfg.actions.physics_timestep)
+        build_arena(self.scene, cfg)
+        self.robot = Khepera.build(self.scene, cfg.robot, cfg.camera)
+        self.place(cfg.start.x, cfg.start.y, cfg.start.yaw)
+
+    def place(self, x: float, y: float, yaw: float) -> None:
+        """Put the robot at rest at (x, y, yaw); raises SimError for an impossible pose."""
+        problem = self.cfg.pose_problem(x, y)
+        if problem:
+            raise SimError(f"cannot place the robot: {problem}")
+        self.robot.set_pose(x, y, yaw)
+
+    def act(self, action: int) -> None:
+        """Hold the action's wheel speeds for one control period of physics steps."""
+        left, right = self.cfg.actions.wheels(action)
+        for _ in range(self.cfg.actions.substeps):
+            self.robot.drive(left, right)
+            self.scene.step()
+        self.robot.stop()
+
+    def render(self) -> np.ndarray:
+        """The robot camera's current view as an RGB uint8 array (H, W, 3)."""
+        self.scene.update_render()
+        cam = self.robot.camera
+        cam.take_picture()
+        rgba = cam.get_picture("Color")  # float32 in [0, 1]
+        return (rgba[..., :3] * 255.0 + 0.5).astype(np.uint8)
+
+    def pose(self) -> tuple[float, float, float]:
+        return self.robot.pose()
+
+    def home_in_view(self, x: float, y: float, yaw: float) -> bool:
+        """Whether the home point lies inside the camera's horizontal field of view."""
+        bearing = math.atan2(self.cfg.home.y - y, self.cfg.home.x - x) - yaw
+        bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
+        return abs(bearing) <= math.radians(self.cfg.camera.hfov_deg) / 2

@@ -1,0 +1,99 @@
+"""The Gymnasium environment: its API, stored views, determinism across processes."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils.env_checker import check_env
+
+from homing.sim import ENV_ID
+from homing.sim.snapshots import SnapshotsConfig, capture, stored_view_poses
+from tests.conftest import ROOT
+
+
+def test_gymnasium_make_builds_it_from_params_and_passes_check_env():
+    env = gym.make(ENV_ID, params=ROOT / "params.yaml")
+    check_env(env.unwrapped, skip_render_check=False)
+    obs, info = env.reset(seed=0)
+    cam = env.unwrapped.cfg.camera
+    assert obs.shape == (cam.height, cam.width, 3) and obs.dtype == np.uint8
+    assert set(info) >= {"pose", "step"}
+    _, reward, terminated, truncated, _ = env.step(2)
+    assert (reward, terminated, truncated) == (0.0, False, False)  # NoTask until JDM plugs in
+    env.close()
+
+
+def test_step_limit_truncates(world_cfg):
+    from homing.sim import HomingEnv
+
+    env = HomingEnv(config=world_cfg.model_copy(update={"max_episode_steps": 3}))
+    env.reset()
+    flags = [env.step(0)[3] for _ in range(3)]
+    assert flags == [False, False, True]
+
+
+def test_stored_views_differ_from_each_other_and_from_the_start(env, world_cfg):
+    env.reset()
+    poses = stored_view_poses(world_cfg, SnapshotsConfig())
+    views = capture(env.world, poses)
+    start, _ = env.reset()
+    images = [*views, start]
+    for i in range(len(images)):
+        for j in range(i + 1, len(images)):
+            diff = np.abs(images[i].astype(int) - images[j].astype(int)).mean()
+            assert diff > 10, (i, j, diff)
+    s = world_cfg.start
+    assert not env.world.home_in_view(s.x, s.y, s.yaw)
+    assert all(env.world.home_in_view(p.x, p.y, p.yaw) for p in poses)
+
+
+ROLLOUT = """
+import hashlib, sys
+import numpy as np
+from homing.sim import HomingEnv
+from tests.conftest import world_params
+env = HomingEnv(config=world_params(width=64, height=48))
+h = hashlib.sha256()
+obs, info = env.reset(seed=11)
+actions = np.random.default_rng(11).integers(0, 3, 25)
+for a in actions:
+    obs, _, _, _, info = env.step(int(a))
+    h.update(obs.tobytes()); h.update(np.asarray(info["pose"]).tobytes())
+print(h.hexdigest())
+"""
+
+
+def test_same_seed_same_images_and_poses_in_fresh_processes():
+    run = lambda: subprocess.run(  # noqa: E731
+        [sys.executable, "-c", ROLLOUT], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.strip()
+    first, second = run(), run()
+    assert len(first) == 64 and first == second
+
+
+def test_no_vulkan_device_gives_one_clear_error(tmp_path):
+    env = {**os.environ, "VK_ICD_FILENAMES": str(tmp_path / "none.json")}
+    proc = subprocess.run(
+        [sys.executable, "pipeline/snapshots.py", "--out", str(tmp_path / "out")],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in proc.stderr
+    assert "Vulkan" in lines[0] and "make setup" in lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_image_hash_is_not_trivial(env):
+    # Guards the determinism test: different poses must give different images.
+    a, _ = env.reset(options={"pose": (0.3, 0.3, 0.0)})
+    b, _ = env.reset(options={"pose": (0.3, 0.3, 1.0)})
+    assert hashlib.sha256(a.tobytes()).digest() != hashlib.sha256(b.tobytes()).digest()

@@ -1,0 +1,94 @@
+"""The Khepera's motion in PhysX: actions move it as the kinematics say; obstacles stop it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from homing.errors import SimError
+from homing.sim.config import ACTIONS
+
+GO, LEFT, RIGHT = (
+    ACTIONS.index("Go_Forward"),
+    ACTIONS.index("Left_Forward"),
+    ACTIONS.index("Right_Forward"),
+)
+
+
+def expected_motion(cfg, action: int) -> tuple[float, float]:
+    """(distance, turn) of one control period from differential-drive kinematics."""
+    left, right = cfg.actions.wheels(action)
+    r, axle, t = cfg.robot.wheel_radius, cfg.robot.axle, cfg.actions.control_period
+    return r * (left + right) / 2 * t, r * (right - left) / axle * t
+
+
+def test_go_forward_moves_the_expected_distance(env, world_cfg):
+    env.reset(options={"pose": (0.4, 0.5, 0.3)})
+    _, _, _, _, info = env.step(GO)
+    distance, turn = expected_motion(world_cfg, GO)
+    assert turn == 0
+    assert info["moved"] == pytest.approx(distance, rel=0.02)
+    x, y, yaw = info["pose"]
+    assert yaw == pytest.approx(0.3, abs=1e-4)
+    assert math.atan2(y - 0.5, x - 0.4) == pytest.approx(0.3, abs=1e-3)
+
+
+@pytest.mark.parametrize("action", [LEFT, RIGHT])
+def test_turning_actions_turn_and_change_the_image(env, world_cfg, action):
+    before, _ = env.reset(options={"pose": (0.5, 0.5, 0.0)})
+    after, _, _, _, info = env.step(action)
+    _, turn = expected_motion(world_cfg, action)
+    assert info["pose"][2] == pytest.approx(turn, rel=0.02)
+    assert np.abs(after.astype(int) - before.astype(int)).mean() > 5
+
+
+def test_a_wall_stops_the_robot_upright_and_in_place(env, world_cfg):
+    radius = world_cfg.robot.diameter / 2
+    wall_x = world_cfg.arena.size[0]
+    env.reset(options={"pose": (wall_x - 0.2, 0.4, 0.0)})
+    for _ in range(40):  # 60 cm of driving for 20 cm of room
+        _, _, _, _, info = env.step(GO)
+    x, y, yaw = info["pose"]
+    assert x == pytest.approx(wall_x - radius, abs=1e-3)
+    assert y == pytest.approx(0.4, abs=1e-3)
+    assert yaw == pytest.approx(0.0, abs=1e-3)
+    assert info["moved"] < 1e-4  # blocked: pushing on does not move it
+    pose = env.world.robot.entity.pose
+    assert pose.p[2] == pytest.approx(env.world.robot.z, abs=1e-6)  # not lifted
+    w, qx, qy, _ = pose.q
+    assert abs(qx) < 1e-6 and abs(qy) < 1e-6  # not tipped
+
+
+def test_an_object_stops_the_robot(env, world_cfg):
+    cone = world_cfg.objects.cone
+    reach = cone.radius + world_cfg.robot.diameter / 2
+    env.reset(options={"pose": (cone.x - 0.25, cone.y, 0.0)})
+    for _ in range(30):
+        _, _, _, _, info = env.step(GO)
+    x, y, _ = info["pose"]
+    assert math.hypot(x - cone.x, y - cone.y) == pytest.approx(reach, abs=2e-3)
+
+
+def test_placing_at_an_impossible_pose_is_a_clear_error(env, world_cfg):
+    with pytest.raises(SimError, match="outside the arena"):
+        env.place(-0.1, 0.5, 0.0)
+    cone = world_cfg.objects.cone
+    with pytest.raises(SimError, match="overlaps the cone"):
+        env.place(cone.x, cone.y, 0.0)
+
+
+def test_a_planned_shortest_path_replays_in_physx(env, world_cfg):
+    from homing.sim.planner import shortest_path
+    from homing.sim.snapshots import SnapshotsConfig, stored_view_poses
+
+    views = stored_view_poses(world_cfg, SnapshotsConfig())
+    s = world_cfg.start
+    plan = shortest_path(world_cfg, (s.x, s.y, s.yaw), views)
+    assert 40 <= plan.steps <= 80  # the action sizes were chosen for this (README)
+    env.reset()
+    for a in plan.actions:
+        _, _, _, _, info = env.step(a)
+    assert np.allclose(info["pose"][:2], plan.path[-1][:2], atol=2e-3)
+    assert info["pose"][2] == pytest.approx(plan.path[-1][2], abs=1e-2)
