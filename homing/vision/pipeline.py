@@ -1,0 +1,96 @@
+"""One view in, everything the learner and the logs need out: φ (eq. 8), JDM (eq. 9–10), home?"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from homing.vision.histogram import HistogramBinner
+from homing.vision.jdm import TerminationRule, is_home, jdm_bar, jdm_to_views
+from homing.vision.rbf import SigmaEstimator, rbf_features
+
+
+@dataclass(frozen=True)
+class VisionConfig:
+    """Parameters of the visual front end."""
+
+    bin_size: int = 3
+    """b: histogram bin width in grey levels; |B| = round(256/b) + 1 (section IV-K, V-A)."""
+    sigma_min: float = 1e-3
+    """Floor on each RBF width σ_i (eq. 19 gives 0 or is undefined at the start)."""
+    psi: float = 0.035
+    """ψ: termination threshold on fraction-histogram JDMs. The paper's 1.7 is on its pixel-count
+    scale (and above the fraction JDM's maximum 2 log 2); 0.035 is the prototype's placeholder."""
+    termination: TerminationRule = "min_channel_view"
+    """Termination test: section IV-E's min over (c, j) (default) or Fig. 3's min_j JDM-bar."""
+
+
+@dataclass(frozen=True)
+class ViewMeasures:
+    """What one view yields."""
+
+    phi: np.ndarray
+    """φ(s_t), shape (n,), n = m·|C|·|B|; flat index (j·|C| + c)·|B| + i."""
+    jdm: np.ndarray
+    """JDM(c, j), shape (m, |C|), indexed [j, c]."""
+    jdm_bar: np.ndarray
+    """JDM-bar(j), shape (m,) (eq. 10)."""
+    home: bool
+    """The termination test with ψ."""
+    hist: np.ndarray
+    """The view's fraction histograms, shape (|C|, |B|)."""
+
+
+class HomingVision:
+    """Stored views of the goal plus the running σ statistics; turns a view into ``ViewMeasures``.
+
+    Example::
+
+        vision = HomingVision(stored_images, VisionConfig(psi=0.035))
+        m = vision.observe(image)          # m.phi → learner, m.jdm_bar → reward, m.home → done
+    """
+
+    def __init__(self, stored_views: Sequence[np.ndarray] | np.ndarray, config: VisionConfig):
+        stored_views = [np.asarray(v) for v in stored_views]
+        if not stored_views:
+            raise ValueError("need at least one stored view")
+        self.config = config
+        self.binner = HistogramBinner(config.bin_size, stored_views[0].shape)
+        self.stored = np.stack([self.binner(v) for v in stored_views])  # (m, |C|, |B|)
+        self.sigma = SigmaEstimator(self.stored.shape, config.sigma_min)
+
+    @property
+    def n_features(self) -> int:
+        return self.stored.size
+
+    def observe(self, image: np.ndarray, update_sigma: bool = True) -> ViewMeasures:
+        """Measure one view. With ``update_sigma`` (training) this view's differences join the
+        eq. 19 sums *before* φ is computed, so σ covers every view seen so far, this one included;
+        pass False for evaluation rollouts that must not change the features."""
+        hist = self.binner(image)
+        diff = hist[None] - self.stored  # h_i(s_t(c)) − h_i(v(c, j)), shape (m, |C|, |B|)
+        if update_sigma:
+            self.sigma.update(diff)
+        phi = rbf_features(diff, self.sigma.sigma).reshape(-1)
+        jdm_vc = jdm_to_views(hist, self.stored)
+        home = is_home(jdm_vc, self.config.psi, self.config.termination)
+        return ViewMeasures(phi=phi, jdm=jdm_vc, jdm_bar=jdm_bar(jdm_vc), home=home, hist=hist)
+
+    def sigma_stats(self) -> dict[str, float]:
+        return self.sigma.stats()
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """σ statistics and the stored views' histograms, as arrays (``np.savez``-ready)."""
+        return {
+            **{f"sigma/{k}": v for k, v in self.sigma.state_dict().items()},
+            "stored_hist": self.stored.copy(),
+        }
+
+    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        if not np.array_equal(state["stored_hist"], self.stored):
+            raise ValueError("state was saved with different stored views")
+        self.sigma.load_state_dict(
+            {k.removeprefix("sigma/"): v for k, v in state.items() if k.startswith("sigma/")}
+        )

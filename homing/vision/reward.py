@@ -1,0 +1,89 @@
+"""The reward function (eq. 11–12) and the severe punishment of section IV-L."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Parameters of the reward; the defaults are the paper's form (weights 1, no caps)."""
+
+    psi_prime: float = 0.08
+    """ψ': the shaping parts count only when min_j JDM-bar of both steps is below it. The
+    paper's 2 is on its (pixel-count) histogram scale; 0.08 is the prototype's fraction-scale
+    placeholder until measured."""
+    shaping: bool = True
+    """False: cost-only reward (the differential, position and punishment parts are all 0)."""
+    step_cost: float = -1.0
+    """Cost of each step that does not reach home (section IV-F)."""
+    home_cost: float = 0.0
+    """Cost of the step that reaches home; 0 reads 'each step ... without reaching the home
+    location' literally (the paper does not say otherwise)."""
+    delta_weight: float = 1.0
+    """Weight on ΔJDM-bar (eq. 11); the prototype used 1/ψ'."""
+    delta_cap: float = math.inf
+    """|weighted ΔJDM-bar| is clipped to this."""
+    position_weight: float = 1.0
+    """Weight on the position signal 1/JDM; the prototype used 0.5 ψ'."""
+    position_cap: float = math.inf
+    """Cap on the weighted position signal (a raw 1/JDM of ~20 per step rewards loitering)."""
+    jdm_floor: float = 1e-3
+    """1/JDM uses max(JDM, jdm_floor), so it stays finite at a perfect match."""
+    punishment: float = -5.0
+    """Severe punishment added when the reward goes from positive to negative in two successive
+    steps (section IV-L; the paper gives no value)."""
+
+
+@dataclass(frozen=True)
+class RewardParts:
+    """One step's reward, part by part (the logs record each); ``total`` is their sum."""
+
+    cost: float
+    delta_jdm: float
+    position: float
+    punishment: float
+    total: float
+
+
+class HomingReward:
+    """Stateful reward: keeps the previous step's JDM-bar and reward; ``reset`` each episode."""
+
+    def __init__(self, config: RewardConfig | None = None):
+        self.config = config or RewardConfig()
+        self._prev_jdm_bar: np.ndarray | None = None
+        self._prev_total: float | None = None
+
+    def reset(self, jdm_bar0: np.ndarray) -> None:
+        """Start an episode from the initial view's JDM-bar (m,)."""
+        self._prev_jdm_bar = np.asarray(jdm_bar0, dtype=np.float64).copy()
+        self._prev_total = None
+
+    def step(self, jdm_bar_t: np.ndarray, terminated: bool) -> RewardParts:
+        """Reward r_{t+1} for the move that led to the view with JDM-bar ``jdm_bar_t`` (m,).
+
+        Eq. 12: r = cost + ΔJDM-bar_t + 1/JDM_t, where eq. 11 ΔJDM-bar_t =
+        max_j(JDM-bar_{t−1}(j) − JDM-bar_t(j)) and JDM_t = min_j JDM-bar_t(j); the last two only
+        when min_j JDM-bar is below ψ' at both t−1 and t. Then section IV-L: if the previous
+        reward was positive and this one is negative, add the severe punishment.
+        """
+        if self._prev_jdm_bar is None:
+            raise RuntimeError("call reset(jdm_bar0) at the start of each episode")
+        c = self.config
+        cur = np.asarray(jdm_bar_t, dtype=np.float64)
+        cost = c.home_cost if terminated else c.step_cost
+        delta = position = punishment = 0.0
+        if c.shaping and self._prev_jdm_bar.min() < c.psi_prime and cur.min() < c.psi_prime:
+            delta = float(np.max(self._prev_jdm_bar - cur))  # eq. 11
+            delta = float(np.clip(c.delta_weight * delta, -c.delta_cap, c.delta_cap))
+            position = min(c.position_weight / max(float(cur.min()), c.jdm_floor), c.position_cap)
+        total = cost + delta + position
+        if c.shaping and self._prev_total is not None and self._prev_total > 0 and total < 0:
+            punishment = c.punishment  # section IV-L
+            total += punishment
+        self._prev_jdm_bar = cur.copy()
+        self._prev_total = total
+        return RewardParts(cost, delta, position, punishment, total)

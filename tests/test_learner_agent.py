@@ -1,0 +1,115 @@
+import numpy as np
+import pytest
+
+from homing.learner import Action, SarsaConfig, SarsaLambda
+
+
+def test_paper_preset():
+    c = SarsaConfig.paper()
+    assert (c.n_features, c.n_actions, c.gamma, c.lam, c.theta_init) == (774, 3, 1.0, 0.8, 1.0)
+    assert (c.policy, c.update, c.traces, c.alpha_schedule) == (
+        "eps_gibbs",
+        "paper",
+        "accumulating",
+        "boyan",
+    )
+    assert c.epsilon0 == 0.5 and not c.centring and not c.pessimistic_init and not c.has_bias
+    agent = SarsaLambda(c, rng=0)
+    assert agent.theta.shape == (3, 774) and np.all(agent.theta == 1.0)
+    phi = np.random.default_rng(0).random(774)
+    np.testing.assert_allclose(agent.q_values(phi), phi.sum())  # Q = θ(a)·φ with θ = 1
+    assert [a.name for a in Action] == ["LEFT_FORWARD", "RIGHT_FORWARD", "GO_FORWARD"]
+
+
+def test_prototype_preset_centring_bias_and_pessimistic_start():
+    agent = SarsaLambda(SarsaConfig.prototype(n_features=4), rng=0)
+    assert agent.theta.shape == (3, 5)
+    np.testing.assert_array_equal(agent.theta[:, :4], 0.0)
+    np.testing.assert_array_equal(agent.theta[:, 4], -50.0)
+    out = agent.begin_episode(np.array([1.0, 1.0, 0.5, 0.0]))
+    np.testing.assert_allclose(out.q_values, -50.0)  # first vector centres to 0; bias 1
+    agent.step(-1.0, np.array([0.0, 1.0, 0.5, 0.0]), terminated=False)
+    np.testing.assert_allclose(agent.centring.mean, [0.5, 1.0, 0.5, 0.0])
+    x = agent.centring(np.array([1.0, 1.0, 1.0, 1.0]), update=False)
+    np.testing.assert_allclose(x, [0.5, 0.0, 0.5, 1.0, 1.0])
+
+
+def test_a0_is_sampled_from_the_policy_not_fixed_to_go_forward():
+    c = SarsaConfig(
+        n_features=2,
+        policy="eps_greedy",
+        epsilon_schedule="constant",
+        epsilon0=0.0,
+        epsilon_min=0.0,
+    )
+    agent = SarsaLambda(c, rng=0)
+    agent.theta[:] = [[5.0, 0.0], [0.0, 0.0], [1.0, 0.0]]
+    assert agent.begin_episode(np.array([1.0, 0.0])).action == Action.LEFT_FORWARD
+
+
+def test_exploratory_flag_marks_non_greedy_actions():
+    c = SarsaConfig(
+        n_features=3,
+        policy="eps_greedy",
+        epsilon_schedule="constant",
+        epsilon0=1.0,
+        epsilon_min=1.0,
+        alpha_schedule="constant",
+        alpha0=0.0,
+    )
+    agent = SarsaLambda(c, rng=1)
+    agent.theta[:] = np.diag([1.0, 2.0, 3.0])
+    phi = np.ones(3)  # Q = [1, 2, 3]: greedy is 2
+    outs = [agent.begin_episode(phi)] + [agent.step(-1.0, phi, False) for _ in range(2999)]
+    flags = np.array([o.exploratory for o in outs])
+    np.testing.assert_array_equal(flags, [o.action != 2 for o in outs])
+    assert flags.mean() == pytest.approx(2 / 3, abs=0.03)  # ε = 1: uniform
+    stats = agent.end_episode()
+    assert stats.exploratory_actions == flags.sum() and stats.actions_chosen == 3000
+
+
+def test_no_exploratory_flag_when_all_actions_tie():
+    agent = SarsaLambda(SarsaConfig.paper(n_features=5), rng=0)
+    assert not agent.begin_episode(np.ones(5)).exploratory  # θ = 1: every Q equal
+
+
+def test_episode_stats_alpha_epsilon_and_theta_summaries():
+    c = SarsaConfig(n_features=6, final_episode=4, alpha0=0.1, n0=0.5, tracked_components=(0, 5))
+    agent = SarsaLambda(c, rng=0)
+    rows = []
+    for _ in range(4):
+        agent.begin_episode(np.ones(6))
+        agent.step(-1.0, np.ones(6), terminated=True)
+        rows.append(agent.end_episode())
+    assert rows[0].alpha == 0.1 and rows[0].epsilon == 0.5
+    assert rows[-1].alpha == pytest.approx(0.1 * (2 + 1) / (2 + 4))  # eq. 14 at N = 4
+    assert rows[-1].theta_components.shape == (3, 2) and rows[-1].theta_mean.shape == (3,)
+    d = rows[-1].as_dict()
+    assert {"alpha", "epsilon", "steps", "theta_mean/a0", "theta/a2/i5"} <= d.keys()
+    assert rows[-1].bias_weights is None
+
+
+def test_same_seed_same_actions_and_generator_is_used():
+    c = SarsaConfig.paper(n_features=3)
+    phi = np.array([0.1, 0.2, 0.3])
+    runs = []
+    for _ in range(2):
+        agent = SarsaLambda(c, rng=np.random.default_rng(42))
+        out = agent.begin_episode(phi)
+        acts = [out.action] + [agent.step(-1.0, phi, False).action for _ in range(50)]
+        runs.append(acts)
+    assert runs[0] == runs[1] and len(set(runs[0])) > 1
+
+
+def test_misuse_is_an_error():
+    agent = SarsaLambda(SarsaConfig.paper(n_features=2), rng=0)
+    with pytest.raises(RuntimeError):
+        agent.step(-1.0, np.ones(2), False)
+    agent.begin_episode(np.ones(2))
+    with pytest.raises(RuntimeError):
+        agent.begin_episode(np.ones(2))
+    agent.step(0.0, np.ones(2), terminated=True)
+    with pytest.raises(RuntimeError):
+        agent.step(0.0, np.ones(2), terminated=False)
+    with pytest.raises(ValueError):
+        SarsaConfig(n_features=2, gamma=1.5)

@@ -1,0 +1,69 @@
+import numpy as np
+import pytest
+
+from homing.vision import HomingReward, RewardConfig
+
+
+def test_eq11_eq12_hand_computed_inside_psi_prime():
+    r = HomingReward(RewardConfig(psi_prime=0.5))
+    r.reset(np.array([0.40, 0.30, 0.45]))
+    p = r.step(np.array([0.20, 0.35, 0.40]), terminated=False)
+    # eq. 11: max_j(prev - cur) = max(0.20, -0.05, 0.05) = 0.20
+    # position: 1 / min_j JDM-bar_t = 1 / 0.20 = 5
+    assert p.cost == -1.0
+    assert p.delta_jdm == pytest.approx(0.20)
+    assert p.position == pytest.approx(5.0)
+    assert p.punishment == 0.0
+    assert p.total == pytest.approx(-1.0 + 0.20 + 5.0)  # eq. 12
+
+
+def test_shaping_needs_both_steps_under_psi_prime():
+    r = HomingReward(RewardConfig(psi_prime=0.25))
+    r.reset(np.array([0.30, 0.40]))  # previous step above ψ'
+    p = r.step(np.array([0.20, 0.40]), terminated=False)
+    assert (p.delta_jdm, p.position, p.total) == (0.0, 0.0, -1.0)
+    p = r.step(np.array([0.10, 0.40]), terminated=False)  # now both under ψ'
+    assert p.delta_jdm == pytest.approx(0.10) and p.position == pytest.approx(10.0)
+
+
+def test_severe_punishment_from_positive_to_negative():
+    r = HomingReward(RewardConfig(psi_prime=1.0, punishment=-7.0))
+    r.reset(np.array([0.5]))
+    up = r.step(np.array([0.4]), terminated=False)  # -1 + 0.1 + 2.5 = 1.6 > 0
+    assert up.total == pytest.approx(1.6) and up.punishment == 0.0
+    down = r.step(np.array([0.9]), terminated=False)  # -1 - 0.5 + 1.111 = -0.389 < 0
+    assert down.punishment == -7.0
+    assert down.total == pytest.approx(-1.0 - 0.5 + 1 / 0.9 - 7.0)
+    again = r.step(np.array([0.95]), terminated=False)  # negative after negative: no punishment
+    assert again.punishment == 0.0
+
+
+def test_cost_only_switch_and_home_cost():
+    r = HomingReward(RewardConfig(psi_prime=1.0, shaping=False))
+    r.reset(np.array([0.5]))
+    assert r.step(np.array([0.1]), terminated=False).total == -1.0
+    assert r.step(np.array([0.0]), terminated=True).total == 0.0  # home_cost default
+
+
+def test_weights_caps_and_floor_keep_the_position_signal_finite():
+    cfg = RewardConfig(
+        psi_prime=0.08,
+        delta_weight=1 / 0.08,
+        position_weight=0.04,
+        position_cap=0.9,
+        jdm_floor=1e-3,
+    )
+    r = HomingReward(cfg)
+    r.reset(np.array([0.05]))
+    p = r.step(np.array([0.0]), terminated=True)  # perfect match: raw 1/JDM would be inf
+    assert p.delta_jdm == pytest.approx(0.05 / 0.08)
+    assert p.position == 0.9  # 0.04 / 1e-3 = 40, capped
+    r.reset(np.array([0.05]))
+    uncapped = HomingReward(RewardConfig(psi_prime=0.08))
+    uncapped.reset(np.array([0.05]))
+    assert uncapped.step(np.array([0.0]), terminated=True).position == pytest.approx(1e3)
+
+
+def test_reset_is_required():
+    with pytest.raises(RuntimeError):
+        HomingReward().step(np.array([0.1]), terminated=False)
