@@ -1,3 +1,5 @@
+# The pipeline of the paper's experiment (section V). `dvc repro` runs it; `dvc exp run -S ...`
+# compares variants. Each stage is one thin script in pipeline/ and one section of params.yaml.
 stages:
   snapshots:
     cmd: python pipeline/snapshots.py --params params.yaml --out data/snapshots
@@ -9,3 +11,167 @@ stages:
       - snapshots
     outs:
       - data/snapshots
+
+  calibrate:
+    cmd: python pipeline/calibrate.py
+    deps:
+      - pipeline/calibrate.py
+      - homing/experiment/calibrate.py
+      - homing/analysis/calibration_figures.py
+      - homing/sim
+      - homing/vision
+      - data/snapshots
+    params:
+      - world
+      - features
+      - calibrate
+    outs:
+      - data/calibration/jdm_map.npz
+      - data/calibration/fig1_rotation.png
+      - data/calibration/jdm_map.png
+    metrics:
+      - data/calibration/thresholds.json:
+          cache: false
+
+  train:
+    cmd: python pipeline/train.py
+    deps:
+      - pipeline/train.py
+      - homing/experiment/train.py
+      - homing/experiment/build.py
+      - homing/experiment/config.py
+      - homing/experiment/task.py
+      - homing/experiment/parallel.py
+      - homing/experiment/summary.py
+      - homing/sim
+      - homing/vision
+      - homing/learner
+      - homing/records
+      - data/snapshots
+      - data/calibration/thresholds.json
+    params:
+      - world
+      - features
+      - agent
+      - reward
+      - termination
+      - paper
+      - train
+    outs:
+      - data/train:
+          persist: true            # a killed run resumes from its last finished episode
+          push: false              # GBs of MCAP logs stay in the local cache
+    metrics:
+      - data/metrics/train.json:
+          cache: false
+    plots:
+      - data/plots/train.tsv:
+          cache: false
+          x: episode
+
+  evaluate:
+    cmd: python pipeline/evaluate.py
+    deps:
+      - pipeline/evaluate.py
+      - homing/experiment/evaluate.py
+      - homing/experiment/build.py
+      - homing/experiment/config.py
+      - homing/experiment/task.py
+      - homing/sim
+      - homing/vision
+      - homing/learner
+      - homing/records
+      - data/snapshots
+      - data/calibration/thresholds.json
+      - data/train
+    params:
+      - world
+      - features
+      - agent
+      - reward
+      - termination
+      - paper
+      - train
+      - evaluate
+    outs:
+      - data/evaluate:
+          push: false
+    metrics:
+      - data/metrics/evaluate.json:
+          cache: false
+
+  ablation:
+    cmd: python pipeline/ablation.py
+    deps:
+      - pipeline/ablation.py
+      - homing/experiment/train.py
+      - homing/experiment/build.py
+      - homing/experiment/config.py
+      - homing/experiment/task.py
+      - homing/experiment/parallel.py
+      - homing/experiment/summary.py
+      - homing/sim
+      - homing/vision
+      - homing/learner
+      - homing/records
+      - data/snapshots
+      - data/calibration/thresholds.json
+      - data/metrics/train.json
+    params:
+      - world
+      - features
+      - agent
+      - reward
+      - termination
+      - paper
+      - ablation
+    outs:
+      - data/ablation:
+          persist: true
+          push: false
+    metrics:
+      - data/metrics/ablation.json:
+          cache: false
+
+  analyze:
+    cmd: python pipeline/analyze.py
+    deps:
+      - pipeline/analyze.py
+      - homing/analysis
+      - data/snapshots
+      - data/calibration
+      - data/train
+      - data/evaluate
+      - data/metrics/train.json
+      - data/metrics/evaluate.json
+      - data/metrics/ablation.json
+    params:
+      - train
+      - analyze
+    outs:
+      - data/figures:
+          cache: false             # small PNGs in git, so the report reads on a fresh clone
+      - data/report.md:
+          cache: false
+
+plots:
+  - steps per episode (mean of trials):
+      x: episode
+      y:
+        data/plots/train.tsv: [steps_mean]
+      y_label: steps
+  - return per episode (mean of trials):
+      x: episode
+      y:
+        data/plots/train.tsv: [return_mean]
+      y_label: return
+  - exploration:
+      x: episode
+      y:
+        data/plots/train.tsv: [epsilon_mean, explore_share_mean]
+  - learning rate:
+      x: episode
+      y:
+        data/plots/train.tsv: [alpha_mean]
+  - data/figures/fig5_learning.png
+  - data/figures/fig6_routes.png

@@ -50,3 +50,99 @@ snapshots:                         # section IV-B: m stored views, same distance
   m: 3                             # section V: m = 3
   distance: 0.12                   # ours: distance from the home point
   angles_deg: [-30.0, 0.0, 30.0]   # ours: around the home heading, each view facing home
+
+features:                          # section IV-C, IV-K: histograms and the RBF layer
+  bin_size: 3                      # section V-A: b = 3 -> |B| = 86 bins, n = 3 * 86 * 3 = 774
+  sigma_min: 0.001                 # ours: floor on sigma_i (eq. 19) while it is undefined
+
+calibrate:                         # ours: how psi and psi' are measured (the paper: "purely empirical")
+  grid_spacing: 0.05               # arena grid, metres
+  grid_headings: 24                # headings per grid position
+  local_radius: 0.15               # dense grid around each stored view
+  local_spacing: 0.025
+  local_heading_deg: 45.0
+  local_heading_step_deg: 7.5
+  backoff_max: 0.45                # rays backing away from each stored view
+  backoff_step: 0.01
+  turn_step_deg: 5.0               # full turn on the spot at each stored view (Fig. 1)
+  near_radius: 0.15                # a pose farther than this or near_heading_deg from every
+  near_heading_deg: 30.0           #   stored view must never terminate
+  psi_margin: 0.8                  # psi = margin * lowest statistic over the far poses
+  monotone_tolerance: 0.002        # psi': JDM-bar may dip this much and still count as rising
+
+# ---- the learner: our configuration (the default run); `paper` below is the paper as written
+agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
+  gamma: 0.98                      # ours (paper: 1, section V-A): see README, "ours vs the paper"
+  lambda: 0.8                      # section V-A
+  alpha0: 0.001                    # eq. 14; value ours (the paper: "a low learning rate")
+  n0: 0.2                          # eq. 14; value ours
+  alpha_schedule: boyan            # eq. 14
+  policy: eps_gibbs                # eq. 15-17, normalised sum
+  temperature: 1.0                 # eq. 15 (tau = 1)
+  epsilon0: 0.5                    # section V-B: "almost 50%"
+  epsilon_min: 0.05                # ours
+  epsilon_decay_fraction: 0.6      # ours: epsilon reaches epsilon_min after 60% of the episodes
+  epsilon_schedule: exponential    # ours
+  traces: accumulating             # eq. 13
+  update: paper                    # Fig. 3: only theta(a_t) moves
+  theta_init: 1.0                  # Fig. 3
+  centring: true                   # ours: running mean subtracted, bias feature added
+  pessimistic_init: true           # ours: bias weight starts at bias_init, the others at weight_init
+  bias_init: -50.0                 # ours
+  weight_init: 0.0                 # ours
+
+reward:                            # eq. 11-12, section IV-L
+  shaping: false                   # ours: cost only (paper: eq. 11-12 shaping on)
+  step_cost: -1.0                  # section IV-F
+  home_cost: 0.0                   # section IV-F: the cost is for steps "without reaching home"
+  delta_weight: 1.0                # eq. 12
+  position_weight: 1.0             # eq. 12
+  punishment: -5.0                 # section IV-L; value ours
+  psi_prime_scale: 1.0             # psi' = this x the calibrated psi'
+
+termination:
+  rule: min_view_mean              # ours: Fig. 3's min_j JDM-bar (paper section IV-E: min over c, j)
+
+paper:                             # the paper exactly as written (overrides of the three above)
+  agent: {gamma: 1.0, centring: false, pessimistic_init: false, theta_init: 1.0, update: paper}
+  reward: {shaping: true}
+  termination: {rule: min_channel_view, psi_prime_from_psi: 1.1764706}  # psi'/psi = 2/1.7 as in section V-A
+
+train:                             # section V: 8 trials x 500 episodes from the training start
+  config: ours                     # ours | paper
+  seeds: [0, 1, 2, 3, 4, 5, 6, 7]  # one per trial
+  episodes: 500
+  max_episode_steps: 1000          # ours (also world.max_episode_steps)
+  workers: 2                       # trials run in this many processes at once
+  log: {jpeg_quality: 75, phi_dtype: float16}
+
+evaluate:                          # ours: the paper reports no evaluation protocol
+  seed: 2008
+  starts: 50                       # other start poses, one per cell of a grid over the arena
+  abductions: 10                   # episodes displaced mid-way (section VI's abduction claim)
+  abduct_after: 20                 # steps from the training start before the displacement
+  max_episode_steps: 300           # about 5x the shortest path from the training start
+  success_radius: 0.15             # success: the JDM terminated AND the robot is within this
+  success_heading_deg: 30.0        #   and this of a stored-view pose (= calibrate near_*)
+  start_clearance: 0.02
+  planner_radius: 0.03             # shortest paths end within this and planner_heading_deg
+  planner_heading_deg: 15.0        #   of a stored-view pose
+  policies: [greedy, final]
+
+ablation:                          # ours, the paper, and ours with one change off (smaller budget)
+  seeds: [100, 101, 102]           # 3 trials per variant
+  episodes: 100
+  max_episode_steps: 500
+  workers: 2
+  window: 20                       # episodes averaged at the start and end of each trial
+  variants:
+    ours: {}
+    paper: {preset: paper}
+    no_centring: {agent: {centring: false}}
+    no_pessimistic_init: {agent: {pessimistic_init: false}}
+    gamma_1: {agent: {gamma: 1.0}}
+    paper_reward: {reward: {shaping: true}}
+  log: {jpeg_quality: 75, phi_dtype: float16}
+
+analyze:
+  smooth: 10                       # moving mean over this many episodes in Fig. 5

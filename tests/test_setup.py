@@ -26,7 +26,7 @@ def test_only_the_headless_opencv_provides_cv2():
 
 def copy_project(dest: Path) -> None:
     """A throwaway copy of the project (code, params, pipeline) as its own git + DVC repo."""
-    for name in ("dvc.yaml", "params.yaml", "pyproject.toml", ".dvcignore"):
+    for name in ("dvc.yaml", "params.yaml", "pyproject.toml", ".dvcignore", ".gitignore"):
         shutil.copy(ROOT / name, dest / name)
     for name in ("homing", "pipeline", "tests"):
         shutil.copytree(ROOT / name, dest / name, ignore=shutil.ignore_patterns("__pycache__"))

@@ -1,0 +1,1 @@
+"""Figures and tables rebuilt from the logs and metrics files (no simulator needed)."""

@@ -1,0 +1,210 @@
+"""The paper's Fig. 5 a–c and Fig. 6 a–f, rebuilt from the per-episode metrics and the logs.
+
+Curves are the mean over trials with a band of ± one standard deviation; per-trial curves
+are drawn thin behind them, so a single diverging trial cannot hide in the mean.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+
+from homing.analysis.arena_map import draw_arena  # noqa: E402
+
+ACTION_NAMES = ("Left_Forward", "Right_Forward", "Go_Forward")
+ACTION_COLOURS = ("tab:blue", "tab:orange", "tab:green")
+
+
+def _matrix(per_trial: dict[int, list[dict]], column: str) -> np.ndarray:
+    """(trials, episodes) array of one metric, cut to the shortest trial."""
+    n = min(len(rows) for rows in per_trial.values())
+    return np.array(
+        [[r[column] for r in rows[:n]] for _, rows in sorted(per_trial.items())], dtype=float
+    )
+
+
+def _band(ax, values: np.ndarray, colour: str, label: str, per_trial: bool = True) -> None:
+    ep = np.arange(1, values.shape[1] + 1)
+    if per_trial:
+        for row in values:
+            ax.plot(ep, row, color=colour, lw=0.4, alpha=0.25)
+    mean, std = values.mean(axis=0), values.std(axis=0)
+    ax.fill_between(ep, mean - std, mean + std, color=colour, alpha=0.2, lw=0)
+    ax.plot(ep, mean, color=colour, lw=1.8, label=label)
+
+
+def _smooth(values: np.ndarray, window: int) -> np.ndarray:
+    if window <= 1 or values.shape[-1] < window:
+        return values
+    kernel = np.ones(window) / window
+    pad = np.concatenate([np.repeat(values[..., :1], window - 1, axis=-1), values], axis=-1)
+    return np.apply_along_axis(lambda v: np.convolve(v, kernel, mode="valid"), -1, pad)
+
+
+def fig5(per_trial: dict[int, list[dict]], shortest: int, out: Path, smooth: int = 1) -> None:
+    """Fig. 5: (a) return, (b) steps, (c) θ components, per episode, over the trials."""
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.3))
+    n = len(per_trial)
+    _band(
+        axes[0], _smooth(_matrix(per_trial, "return"), smooth), "tab:purple", f"mean of {n} trials"
+    )
+    axes[0].set_title("(a) return per episode")
+    axes[0].set_ylabel("return")
+    _band(axes[1], _smooth(_matrix(per_trial, "steps"), smooth), "tab:blue", f"mean of {n} trials")
+    axes[1].axhline(shortest, color="k", ls="--", lw=1, label=f"shortest path ({shortest})")
+    axes[1].axhline(2 * shortest, color="k", ls=":", lw=1, label="2x shortest path")
+    axes[1].set_title("(b) steps per episode")
+    axes[1].set_ylabel("steps")
+    axes[1].set_yscale("log")
+    rows0 = next(iter(per_trial.values()))
+    comps = sorted({k.split("/")[2] for k in rows0[0] if k.startswith("theta/a0/")})
+    for a, colour in enumerate(ACTION_COLOURS):
+        for k, comp in enumerate(comps):
+            vals = _matrix(per_trial, f"theta/a{a}/{comp}").mean(axis=0)
+            label = f"θ_{comp[1:]} {ACTION_NAMES[a]}" if k < 2 else None
+            axes[2].plot(
+                np.arange(1, vals.size + 1),
+                vals,
+                color=colour,
+                lw=1,
+                alpha=0.4 + 0.6 * (k + 1) / len(comps),
+                label=label,
+            )
+        if f"theta_bias/a{a}" in rows0[0]:
+            bias = _matrix(per_trial, f"theta_bias/a{a}").mean(axis=0)
+            axes[2].plot(
+                np.arange(1, bias.size + 1),
+                bias,
+                color=colour,
+                lw=2,
+                ls="--",
+                label=f"bias {ACTION_NAMES[a]}",
+            )
+    axes[2].set_title("(c) learning parameters θ_i (mean of trials)")
+    axes[2].set_ylabel("θ")
+    for ax in axes:
+        ax.set_xlabel("episode")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(
+        "Fig. 5: learning curves" + (f" (moving mean over {smooth} episodes)" if smooth > 1 else "")
+    )
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def fig6_internals(per_trial: dict[int, list[dict]], out: Path) -> None:
+    """Fig. 6 a–c: learning rate α, exploration rate ε, share of explorative actions."""
+    fig, axes = plt.subplots(1, 3, figsize=(15, 3.8))
+    alpha = _matrix(per_trial, "alpha")
+    axes[0].plot(np.arange(1, alpha.shape[1] + 1), alpha[0], color="tab:red")
+    axes[0].set_title("(a) learning rate α (eq. 14)")
+    eps = _matrix(per_trial, "epsilon")
+    axes[1].plot(np.arange(1, eps.shape[1] + 1), eps[0], color="tab:blue")
+    axes[1].set_title("(b) exploration rate ε")
+    share = _matrix(per_trial, "explore_share")
+    _band(axes[2], share, "tab:orange", "explorative", per_trial=False)
+    _band(axes[2], 1 - share, "tab:green", "exploitative", per_trial=False)
+    axes[2].set_title("(c) share of explorative / exploitative actions")
+    axes[2].set_ylim(0, 1)
+    axes[2].legend(fontsize=8)
+    for ax in axes:
+        ax.set_xlabel("episode")
+        ax.grid(alpha=0.3)
+    fig.suptitle("Fig. 6 a–c: learning performance")
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def fig6_routes(
+    routes: list[tuple[str, np.ndarray, bool]], layout: dict, views: list[dict], out: Path
+) -> None:
+    """Fig. 6 d–f: routes of an early, a middle and the final episode on the arena map.
+
+    ``routes``: (title, poses (T, 3), reached home) per panel. Colour runs from start to end."""
+    fig, axes = plt.subplots(1, len(routes), figsize=(5.2 * len(routes), 4.8), squeeze=False)
+    for ax, (title, poses, home) in zip(axes[0], routes, strict=True):
+        draw_arena(ax, layout, views)
+        xy = poses[:, :2]
+        segments = np.stack([xy[:-1], xy[1:]], axis=1)
+        lc = LineCollection(segments, cmap="plasma", lw=1.6)
+        lc.set_array(np.linspace(0, 1, len(segments)))
+        ax.add_collection(lc)
+        ax.plot(*xy[-1], marker="X", ms=9, color="k" if home else "tab:red", zorder=7)
+        ax.set_title(f"{title}: {len(poses) - 1} steps, {'home' if home else 'not home'}")
+    fig.suptitle("Fig. 6 d–f: routes of one trial (colour: time; X: end)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def ablation_bars(table: dict[str, dict], shortest: int, out: Path) -> None:
+    """Last-window mean steps and home rate per ablation variant, one dot per trial."""
+    names = list(table)
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 0.5 * len(names) + 2))
+    for i, name in enumerate(names):
+        t = table[name]
+        last = [s["last_mean_steps"] for s in t["trials"].values()]
+        home = [s["home_rate_last"] for s in t["trials"].values()]
+        ax.barh(i, np.mean(last), color="tab:blue" if name == "ours" else "0.6")
+        ax.plot(last, [i] * len(last), "k.", ms=6)
+        ax2.barh(i, np.mean(home), color="tab:green" if name == "ours" else "0.6")
+        ax2.plot(home, [i] * len(home), "k.", ms=6)
+    ax.axvline(shortest, color="k", ls="--", lw=1, label="shortest path")
+    ax.set_yticks(range(len(names)), names)
+    ax2.set_yticks(range(len(names)), [])
+    ax.set_xlabel("mean steps, last episodes (lower is better)")
+    ax2.set_xlabel("share of the last episodes that reached home")
+    ax.invert_yaxis()
+    ax2.invert_yaxis()
+    ax2.set_xlim(0, 1)
+    ax.legend(fontsize=8)
+    fig.suptitle("Ablation: ours, the paper, and ours with one change switched off")
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def evaluation_map(
+    rows: list[dict], starts: list[dict], layout: dict, views: list[dict], out: Path
+) -> None:
+    """Where each policy succeeds: every evaluation start, coloured by its success share."""
+    policies = sorted({r["policy"] for r in rows})
+    fig, axes = plt.subplots(1, len(policies), figsize=(5.6 * len(policies), 4.8), squeeze=False)
+    for ax, policy in zip(axes[0], policies, strict=True):
+        draw_arena(ax, layout, views)
+        for s in starts:
+            rs = [r for r in rows if r["policy"] == policy and r["start"] == s["index"]]
+            rate = np.mean([r["success"] for r in rs]) if rs else np.nan
+            x, y, yaw = s["pose"]
+            marker = {"training": "s", "random": "o", "abduction": "^"}[s["kind"]]
+            ax.scatter(
+                [x],
+                [y],
+                c=[rate],
+                cmap="RdYlGn",
+                vmin=0,
+                vmax=1,
+                marker=marker,
+                s=60,
+                edgecolors="k",
+                zorder=8,
+            )
+            ax.annotate(
+                "",
+                xy=(x + 0.04 * np.cos(yaw), y + 0.04 * np.sin(yaw)),
+                xytext=(x, y),
+                arrowprops={"arrowstyle": "->", "lw": 0.8},
+            )
+        ax.set_title(f"{policy} policy: share of trials reaching home from each start")
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)

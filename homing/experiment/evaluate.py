@@ -1,0 +1,307 @@
+"""Evaluation: trained learners act, without learning, from many starts; ground truth judges.
+
+Each trained learner acts greedily, then with the paper's final policy (ε-greedy + Gibbs at
+the last training episode's ε), from the training start, from a fixed seeded set of start
+poses spread over the arena, and in abduction episodes where the robot is displaced mid-way
+(section VI). Success needs both: the JDM ended the episode, and the robot really is within
+``success_radius`` / ``success_heading_deg`` of a stored-view pose; a JDM termination anywhere
+else is a false termination. Path efficiency is SPL (Anderson et al. 2018):
+SPL = mean_i S_i · ℓ_i / max(p_i, ℓ_i), with ℓ_i the shortest path from the planner.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field
+
+from homing.params import Strict
+
+POLICIES = ("greedy", "final")
+
+
+class EvaluateParams(Strict):
+    """Section ``evaluate`` of params.yaml (all ours: the paper reports no evaluation protocol)."""
+
+    seed: int = 2008
+    starts: Annotated[int, Field(ge=0)] = 50
+    """Other start poses, stratified over the arena (one per grid cell, random heading)."""
+    abductions: Annotated[int, Field(ge=0)] = 10
+    abduct_after: Annotated[int, Field(ge=1)] = 20
+    """Steps from the training start before the robot is displaced."""
+    max_episode_steps: Annotated[int, Field(ge=1)] = 300
+    success_radius: Annotated[float, Field(gt=0)] = 0.15
+    success_heading_deg: Annotated[float, Field(gt=0)] = 30.0
+    start_clearance: Annotated[float, Field(ge=0)] = 0.02
+    """Extra room between a start's robot footprint and any wall or object."""
+    planner_radius: Annotated[float, Field(gt=0)] = 0.03
+    planner_heading_deg: Annotated[float, Field(gt=0)] = 15.0
+    policies: list[Literal["greedy", "final"]] = list(POLICIES)
+
+
+@dataclass(frozen=True)
+class Start:
+    kind: str
+    """'training', 'random' or 'abduction'."""
+    pose: tuple[float, float, float]
+    displaced_to: tuple[float, float, float] | None = None
+    home_in_view: bool = False
+
+
+def start_poses(world, views, p: EvaluateParams) -> list[Start]:
+    """Training start, ``p.starts`` stratified random poses, ``p.abductions`` abductions."""
+    from homing.sim.planner import clearance, near_any
+
+    rng = np.random.default_rng(p.seed)
+    sx, sy = world.arena.size
+    cols = max(1, round(math.sqrt(p.starts * sx / sy))) if p.starts else 1
+    rows = max(1, math.ceil(p.starts / cols)) if p.starts else 1
+    need = world.robot.diameter / 2 + p.start_clearance
+
+    def sample(cell: int | None) -> tuple[float, float, float]:
+        for _ in range(1000):
+            if cell is None:
+                x, y = rng.uniform(0, sx), rng.uniform(0, sy)
+            else:
+                i, j = cell % cols, cell // cols
+                x, y = (
+                    rng.uniform(i * sx / cols, (i + 1) * sx / cols),
+                    rng.uniform(j * sy / rows, (j + 1) * sy / rows),
+                )
+            yaw = rng.uniform(-math.pi, math.pi)
+            near = near_any(
+                views, np.array([x]), np.array([y]), np.array([yaw]), p.success_radius, math.pi
+            )
+            if clearance(world, np.array([x]), np.array([y]))[0] >= need and not near[0]:
+                return (float(x), float(y), float(yaw))
+        return sample(None) if cell is not None else (world.start.x, world.start.y, world.start.yaw)
+
+    def in_view(pose) -> bool:
+        bearing = math.atan2(world.home.y - pose[1], world.home.x - pose[0]) - pose[2]
+        return (
+            abs((bearing + math.pi) % (2 * math.pi) - math.pi)
+            <= math.radians(world.camera.hfov_deg) / 2
+        )
+
+    s = world.start
+    out = [Start("training", (s.x, s.y, s.yaw))]
+    cells = rng.permutation(cols * rows)[: p.starts]
+    out += [
+        Start("random", pose, None, in_view(pose))
+        for pose in (sample(int(c)) for c in sorted(cells))
+    ]
+    for _ in range(p.abductions):
+        to = sample(None)
+        out.append(Start("abduction", (s.x, s.y, s.yaw), to, in_view(to)))
+    return out
+
+
+def plan_length(world, pose, views, p: EvaluateParams) -> tuple[int, float]:
+    """Shortest path (actions, metres) from ``pose`` to a stored-view pose, by the planner."""
+    from homing.sim.planner import shortest_path
+
+    plan = shortest_path(world, pose, views, p.planner_radius, p.planner_heading_deg)
+    if plan.steps < 0:
+        return -1, math.nan
+    return plan.steps, float(np.hypot(*np.diff(plan.path[:, :2], axis=0).T).sum())
+
+
+def spl(success: np.ndarray, shortest: np.ndarray, taken: np.ndarray) -> float:
+    """Success weighted by (normalised inverse) Path Length (Anderson et al. 2018)."""
+    ok = np.isfinite(shortest)
+    ratio = np.where(ok, shortest / np.maximum(np.maximum(taken, shortest), 1e-9), 0.0)
+    return float(np.mean(success * ratio)) if len(success) else math.nan
+
+
+@dataclass(frozen=True)
+class EvalSpec:
+    """One trained trial's evaluation, as plain data."""
+
+    trial: int
+    checkpoint: str
+    out: str
+    """Logs go to <out>/logs/<policy>/trial_KK/episode_EEEE.mcap (episode = start index)."""
+    world: dict
+    variant: dict
+    features: dict
+    thresholds: dict
+    snapshots: str
+    evaluate: dict
+    starts: list
+    """[(kind, pose, displaced_to, home_in_view, shortest_steps, shortest_m)]"""
+    params: dict
+    log: dict
+    episodes_trained: int
+
+
+def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
+    """Every policy × start of one trial; returns one row per episode."""
+    from homing.experiment.build import make_agent, make_reward, make_vision, thresholds_for
+    from homing.experiment.calibrate import FeaturesConfig
+    from homing.experiment.config import Variant
+    from homing.experiment.task import JDMTask
+    from homing.experiment.train import load_checkpoint
+    from homing.learner import action_probabilities, sample_action
+    from homing.records import RunMeta, RunRecorder
+    from homing.sim import HomingEnv
+    from homing.sim import snapshots as snaps
+    from homing.sim.config import Pose2D, WorldConfig
+    from homing.sim.planner import near_any
+    from homing.sim.scene import layout
+
+    p = EvaluateParams.model_validate(spec.evaluate)
+    world = WorldConfig.model_validate(spec.world).model_copy(
+        update={"max_episode_steps": p.max_episode_steps}
+    )
+    variant = Variant.model_validate(spec.variant)
+    images, meta = snaps.load(Path(spec.snapshots))
+    views = [Pose2D(x=v["x"], y=v["y"], yaw_deg=v["yaw_deg"]) for v in meta["views"]]
+    psi, psi_prime = thresholds_for(variant, spec.thresholds)
+    vision = make_vision(images, FeaturesConfig.model_validate(spec.features), variant, psi)
+    agent = make_agent(variant, vision.n_features, spec.episodes_trained, seed=0)
+    load_checkpoint(Path(spec.checkpoint), agent, vision)  # θ, centring and σ as trained
+    env = HomingEnv(
+        config=world, task=JDMTask(vision, make_reward(variant, psi_prime), learn_sigma=False)
+    )
+    arena = {
+        **layout(world),
+        "stored_views": [{"x": v.x, "y": v.y, "yaw": v.yaw} for v in views],
+        "thresholds": {"psi": psi, "psi_prime": psi_prime},
+    }
+    # The paper's final policy: ε-greedy + Gibbs at the ε of the last training episode.
+    cfg = agent.config
+    final_epsilon = _last_epsilon(agent)
+    rng = np.random.default_rng([p.seed, spec.trial])
+    tol = math.radians(p.success_heading_deg)
+    rows = []
+    for policy in p.policies:
+        for index, (kind, pose, displaced_to, home_in_view, best_steps, best_m) in enumerate(
+            spec.starts
+        ):
+            episode_meta = RunMeta(
+                params=spec.params,
+                seed=p.seed,
+                arena={**arena, "start": {"x": pose[0], "y": pose[1], "yaw": pose[2]}},
+            )
+            recorder = RunRecorder(Path(spec.out) / "logs" / policy, episode_meta, **spec.log)
+            obs, info = env.reset(options={"pose": pose})
+            m = info["measures"]
+            poses, displaced_at = [info["pose"]], None
+            with recorder.episode(spec.trial, index) as log:
+                for t in range(1, p.max_episode_steps + 1):
+                    if displaced_to is not None and t == p.abduct_after + 1:
+                        m = vision.observe(env.place(*displaced_to), update_sigma=False)
+                        poses, displaced_at = [np.array(displaced_to)], t
+                    q = agent.q_values(m.phi)
+                    if policy == "greedy":
+                        action, exploratory = int(np.argmax(q)), False
+                    else:
+                        probs = action_probabilities(q, final_epsilon, cfg.temperature, cfg.policy)
+                        action = sample_action(probs, rng)
+                        exploratory = bool(q[action] < q.max())
+                    obs, r, terminated, truncated, info = env.step(action)
+                    m = info["measures"]
+                    poses.append(info["pose"])
+                    log.write_step(
+                        step=t,
+                        image=obs,
+                        phi=m.phi,
+                        action=action,
+                        reward=info["reward_parts"],
+                        jdm=m.jdm,
+                        jdm_mean=m.jdm_bar,
+                        q=q,
+                        epsilon=final_epsilon if policy == "final" else 0.0,
+                        alpha=0.0,
+                        exploratory=exploratory,
+                        pose=tuple(info["pose"]),
+                        terminated=terminated,
+                        truncated=truncated,
+                    )
+                    if terminated or truncated:
+                        break
+            xy = np.asarray(poses)
+            x, y, yaw = xy[-1]
+            at_home = bool(
+                near_any(
+                    views, np.array([x]), np.array([y]), np.array([yaw]), p.success_radius, tol
+                )[0]
+            )
+            rows.append(
+                {
+                    "trial": spec.trial,
+                    "policy": policy,
+                    "start": index,
+                    "kind": kind,
+                    "home_in_view": home_in_view,
+                    "terminated": bool(terminated),
+                    "success": bool(terminated and at_home),
+                    "false_termination": bool(terminated and not at_home),
+                    "steps": t - (displaced_at - 1 if displaced_at else 0),
+                    "path_m": float(np.hypot(*np.diff(xy[:, :2], axis=0).T).sum()),
+                    "shortest_steps": best_steps,
+                    "shortest_m": best_m,
+                    "final_distance": float(min(math.hypot(x - v.x, y - v.y) for v in views)),
+                }
+            )
+            if progress:
+                progress("episode", spec.trial, len(rows) - 1, t)
+    env.close()
+    return rows
+
+
+def _last_epsilon(agent) -> float:
+    """ε of the last training episode (the agent's counter has moved past it)."""
+    from homing.learner import epsilon_at
+
+    c = agent.config
+    return epsilon_at(
+        c.final_episode,
+        c.epsilon0,
+        c.epsilon_min,
+        c.final_episode,
+        c.epsilon_decay_fraction,
+        c.epsilon_schedule,
+    )
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Per policy: success rates (overall, by start kind), false terminations, steps, SPL."""
+    out: dict = {}
+    for policy in sorted({r["policy"] for r in rows}):
+        rs = [r for r in rows if r["policy"] == policy]
+        success = np.array([r["success"] for r in rs], dtype=float)
+        shortest = np.array([r["shortest_m"] for r in rs], dtype=float)
+        taken = np.array([r["path_m"] for r in rs], dtype=float)
+        ok = success.astype(bool)
+        by_kind = {}
+        for kind in ("training", "random", "abduction"):
+            sel = [r for r in rs if r["kind"] == kind]
+            if sel:
+                by_kind[kind] = float(np.mean([r["success"] for r in sel]))
+        hidden = [r for r in rs if r["kind"] != "training" and not r["home_in_view"]]
+        out[policy] = {
+            "episodes": len(rs),
+            "success_rate": float(success.mean()),
+            "success_by_start": by_kind,
+            "success_home_out_of_view": float(np.mean([r["success"] for r in hidden]))
+            if hidden
+            else None,
+            "training_start_successes": int(
+                sum(r["success"] for r in rs if r["kind"] == "training")
+            ),
+            "trials": len({r["trial"] for r in rs}),
+            "false_terminations": int(sum(r["false_termination"] for r in rs)),
+            "mean_steps_success": float(np.mean([r["steps"] for r in rs if r["success"]]))
+            if ok.any()
+            else None,
+            "mean_path_ratio_success": float(np.mean(taken[ok] / shortest[ok]))
+            if ok.any()
+            else None,
+            "spl": spl(success, shortest, taken),
+        }
+    return out

@@ -1,0 +1,55 @@
+"""Headline numbers of a training run, from its per-episode metrics rows."""
+
+from __future__ import annotations
+
+import numpy as np
+
+WINDOW = 50
+"""Episodes averaged at the start and end of a trial (the issue's convergence test)."""
+
+
+def trial_summary(rows: list[dict], window: int = WINDOW) -> dict:
+    steps = np.array([r["steps"] for r in rows], dtype=float)
+    home = np.array([r["reached_home"] for r in rows], dtype=float)
+    w = min(window, max(len(rows) // 2, 1))
+    first, last = float(steps[:w].mean()), float(steps[-w:].mean())
+    return {
+        "episodes": len(rows),
+        "window": w,
+        "first_mean_steps": first,
+        "last_mean_steps": last,
+        "converged": bool(last <= first / 3),
+        "home_rate_last": float(home[-w:].mean()),
+        "total_steps": int(steps.sum()),
+    }
+
+
+def run_summary(per_trial: dict[int, list[dict]], shortest_path: int) -> dict:
+    trials = {str(k): trial_summary(v) for k, v in sorted(per_trial.items())}
+    last = np.array([t["last_mean_steps"] for t in trials.values()])
+    return {
+        "trials": trials,
+        "converged_trials": int(sum(t["converged"] for t in trials.values())),
+        "n_trials": len(trials),
+        "last_mean_steps": float(last.mean()),
+        "last_mean_over_shortest": float(last.mean() / shortest_path),
+        "shortest_path_steps": shortest_path,
+        "total_steps": int(sum(t["total_steps"] for t in trials.values())),
+    }
+
+
+def curves(per_trial: dict[int, list[dict]], columns: tuple[str, ...]) -> list[dict]:
+    """Per episode: each column's mean and std over trials, plus each trial's steps (DVC plots)."""
+    trials = sorted(per_trial)
+    n = min(len(per_trial[t]) for t in trials)
+    out = []
+    for e in range(n):
+        row: dict = {"episode": e + 1}
+        for c in columns:
+            vals = np.array([per_trial[t][e][c] for t in trials], dtype=float)
+            row[f"{c}_mean"] = float(vals.mean())
+            row[f"{c}_std"] = float(vals.std())
+        for t in trials:
+            row[f"steps_trial{t}"] = per_trial[t][e]["steps"]
+        out.append(row)
+    return out

@@ -1,0 +1,189 @@
+"""A tiny end-to-end `dvc repro` of the whole pipeline in a throwaway copy of the project."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from tests.test_setup import copy_project, dvc
+
+TINY = {
+    "world": {"camera": {"width": 64, "height": 48}, "max_episode_steps": 30},
+    "calibrate": {
+        "grid_spacing": 0.25,
+        "grid_headings": 4,
+        "local_radius": 0.05,
+        "local_spacing": 0.05,
+        "local_heading_deg": 15.0,
+        "local_heading_step_deg": 15.0,
+        "backoff_max": 0.1,
+        "backoff_step": 0.05,
+        "turn_step_deg": 45.0,
+    },
+    "train": {"seeds": [0, 1], "episodes": 3, "max_episode_steps": 15, "workers": 2},
+    "evaluate": {"starts": 2, "abductions": 1, "abduct_after": 3, "max_episode_steps": 8},
+    "ablation": {
+        "seeds": [5],
+        "episodes": 2,
+        "max_episode_steps": 8,
+        "window": 1,
+        "variants": {"ours": {}, "paper": {"preset": "paper"}},
+    },
+    "analyze": {"smooth": 1},
+}
+
+
+def merge(base: dict, over: dict) -> dict:
+    for k, v in over.items():
+        base[k] = merge(base.get(k, {}), v) if isinstance(v, dict) and k != "variants" else v
+    return base
+
+
+@pytest.fixture(scope="module")
+def project(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("project")
+    copy_project(root)
+    params = yaml.safe_load((root / "params.yaml").read_text())
+    (root / "params.yaml").write_text(yaml.safe_dump(merge(params, TINY), sort_keys=False))
+    proc = dvc("repro", cwd=root)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return root
+
+
+def test_every_stage_writes_outputs_that_make_sense(project):
+    d = project / "data"
+    views = json.loads((d / "snapshots/stored_views.json").read_text())["views"]
+    assert len(views) == 3
+    th = json.loads((d / "calibration/thresholds.json").read_text())
+    psi = th["psi"]["min_view_mean"]
+    assert 0 < psi["psi"] < psi["far_min"] and psi["far_poses_terminating"] == 0
+    assert th["psi_prime"] > 0
+    train = json.loads((d / "metrics/train.json").read_text())
+    assert train["n_trials"] == 2 and train["shortest_path_steps"] > 0
+    logs = sorted((d / "train/logs").rglob("*.mcap"))
+    assert len(logs) == 2 * 3
+    from homing.records import read_episode
+
+    ep = read_episode(logs[0], images=True)
+    assert ep.images.shape[1:] == (48, 64, 3) and ep.phi.shape[1] == 774
+    assert 1 <= len(ep) <= 15
+    evaluation = json.loads((d / "metrics/evaluate.json").read_text())
+    for policy in ("greedy", "final"):
+        assert evaluation[policy]["episodes"] == 2 * (1 + 2 + 1)
+        assert 0 <= evaluation[policy]["spl"] <= 1
+    ablation = json.loads((d / "metrics/ablation.json").read_text())
+    assert set(ablation["variants"]) == {"ours", "paper"}
+    figures = {p.name for p in (d / "figures").glob("*.png")}
+    assert {
+        "fig1_rotation.png",
+        "fig5_learning.png",
+        "fig6_internals.png",
+        "fig6_routes.png",
+    } <= figures
+    report = (d / "report.md").read_text()
+    assert "trials converged" in report and "figures/fig5_learning.png" in report
+    # Reproducible: nothing changed, nothing reruns.
+    again = dvc("status", cwd=project)
+    assert "up to date" in again.stdout, again.stdout
+
+
+def test_dvc_metrics_and_params_compare_without_a_remote(project):
+    subprocess.run(["git", "add", "-A"], cwd=project, check=True, capture_output=True)
+    subprocess.run(
+        ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "tiny"],
+        cwd=project,
+        check=True,
+        capture_output=True,
+    )
+    shown = dvc("metrics", "show", cwd=project)
+    assert shown.returncode == 0 and "data/metrics/train.json" in shown.stdout, shown.stderr
+    plots = subprocess.run(
+        [str(Path(sys.executable).parent / "homing"), "plots", "--out", str(project / "offline")],
+        cwd=project,
+        capture_output=True,
+        text=True,
+        env={
+            **os.environ,
+            "PATH": str(Path(sys.executable).parent) + os.pathsep + os.environ["PATH"],
+        },
+    )
+    assert plots.returncode == 0, plots.stderr
+    svgs = list((project / "offline").glob("*.svg"))
+    assert svgs and all(b"cdn.jsdelivr" not in p.read_bytes() for p in svgs)
+
+
+def run_train(project: Path, out: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "pipeline/train.py",
+            "--out",
+            out,
+            "--metrics",
+            f"{out}.json",
+            "--plots",
+            f"{out}.tsv",
+        ],
+        cwd=project,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+
+
+def test_a_killed_training_resumes_to_the_same_result(project):
+    params = yaml.safe_load((project / "params.yaml").read_text())
+    params["train"].update(seeds=[3], episodes=4, workers=1)
+    (project / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    assert run_train(project, "data/straight").wait(timeout=300) == 0
+    proc = run_train(project, "data/killed")
+    ckpt = project / "data/killed/trials/trial_00/checkpoint.npz"
+    deadline = time.time() + 240
+    while time.time() < deadline:
+        if ckpt.exists():
+            with np.load(ckpt) as c:
+                if int(c["next_episode"]) >= 2:
+                    break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    with np.load(ckpt) as c:
+        assert 2 <= int(c["next_episode"]) < 4  # really stopped part way
+    assert run_train(project, "data/killed").wait(timeout=300) == 0
+    a = (project / "data/straight/trials/trial_00/episodes.tsv").read_text()
+    b = (project / "data/killed/trials/trial_00/episodes.tsv").read_text()
+    assert a == b
+    with np.load(project / "data/straight/trials/trial_00/checkpoint.npz") as x, np.load(ckpt) as y:
+        assert np.array_equal(x["agent/theta"], y["agent/theta"])
+    assert len(list((project / "data/killed/logs/trial_00").glob("*.mcap"))) == 4
+    assert not list((project / "data/killed/logs/trial_00").glob("*.part"))
+
+
+def test_bad_params_stop_the_stage_with_one_line_and_keep_results(project):
+    params = yaml.safe_load((project / "params.yaml").read_text())
+    before = (project / "data/metrics/train.json").read_text()
+    params["agent"]["lambda"] = 1.5
+    params["train"]["seeds"] = [1, 1]
+    (project / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    proc = subprocess.run(
+        [sys.executable, "pipeline/train.py"], cwd=project, capture_output=True, text=True
+    )
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.count("\n") == 1
+    assert "train.seeds" in proc.stderr
+    params["train"]["seeds"] = [1, 2]
+    (project / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    proc = subprocess.run(
+        [sys.executable, "pipeline/train.py"], cwd=project, capture_output=True, text=True
+    )
+    assert proc.returncode == 2 and "agent.lambda" in proc.stderr
+    assert (project / "data/metrics/train.json").read_text() == before
+    assert (project / "data/train/trials/trial_00/checkpoint.npz").exists()
