@@ -67,3 +67,51 @@ def test_weights_caps_and_floor_keep_the_position_signal_finite():
 def test_reset_is_required():
     with pytest.raises(RuntimeError):
         HomingReward().step(np.array([0.1]), terminated=False)
+
+
+def test_potential_based_shaping_hand_computed():
+    # Φ(s) = −10 · min(min_j JDM-bar, 0.2); F = 0.9 Φ(s') − Φ(s); no ψ' gate; Φ(home) = 0.
+    cfg = RewardConfig(
+        psi_prime=0.08,
+        potential=True,
+        potential_gamma=0.9,
+        potential_clip=0.2,
+        delta_weight=10.0,
+        position_weight=0.0,
+        punishment=0.0,
+    )
+    r = HomingReward(cfg)
+    r.reset(np.array([0.30, 0.25]))  # Φ = −10 · 0.2 (clipped) = −2
+    p = r.step(np.array([0.15, 0.18]), terminated=False)  # Φ' = −1.5
+    assert p.delta_jdm == pytest.approx(0.9 * -1.5 + 2.0)  # 0.65, though both are above ψ'
+    assert p.position == 0.0 and p.total == pytest.approx(-1.0 + 0.65)
+    p = r.step(np.array([0.16, 0.20]), terminated=False)  # Φ' = −1.6
+    assert p.delta_jdm == pytest.approx(0.9 * -1.6 + 1.5)  # 0.06
+    p = r.step(np.array([0.01, 0.05]), terminated=True)  # terminal: Φ(home) = 0
+    assert p.delta_jdm == pytest.approx(1.6) and p.total == pytest.approx(0.0 + 1.6)
+    # the default (potential=False) keeps eq. 11 with the ψ' gate
+    q = HomingReward(RewardConfig(psi_prime=0.08))
+    q.reset(np.array([0.30, 0.25]))
+    assert q.step(np.array([0.15, 0.18]), terminated=False).delta_jdm == 0.0
+
+
+def test_log_potential_hand_computed():
+    # Φ(s) = −2 · ln(max(min(J, 0.5), 1e-3) / 1e-3); potential_gamma = 1: F = Φ(s') − Φ(s)
+    cfg = RewardConfig(
+        potential=True,
+        potential_log=True,
+        potential_clip=0.5,
+        delta_weight=2.0,
+        position_weight=0.0,
+        punishment=0.0,
+    )
+    r = HomingReward(cfg)
+    r.reset(np.array([0.9, 0.8]))  # clipped to 0.5
+    p = r.step(np.array([0.1, 0.2]), terminated=False)
+    assert p.delta_jdm == pytest.approx(-2 * np.log(0.1) + 2 * np.log(0.5))  # 2 ln 5
+    p = r.step(np.array([1e-5, 0.2]), terminated=False)  # floored at 1e-3
+    assert p.delta_jdm == pytest.approx(-2 * np.log(1e-3) + 2 * np.log(0.1))  # 2 ln 100
+    p = r.step(np.array([0.002, 0.2]), terminated=False)  # Φ = −2 ln 2
+    assert p.delta_jdm == pytest.approx(-2 * np.log(2.0))
+    p = r.step(np.array([0.002, 0.2]), terminated=True)  # Φ(home) = 0
+    assert p.delta_jdm == pytest.approx(2 * np.log(2.0)) and p.total == pytest.approx(2 * np.log(2))

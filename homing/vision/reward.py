@@ -36,6 +36,21 @@ class RewardConfig:
     punishment: float = -5.0
     """Severe punishment added when the reward goes from positive to negative in two successive
     steps (section IV-L; the paper gives no value)."""
+    potential: bool = False
+    """Not in the paper. True (with ``shaping``): the differential part is potential-based
+    shaping (Ng et al. 1999), F = potential_gamma · Φ(s_{t+1}) − Φ(s_t) with
+    Φ(s) = −delta_weight · min(min_j JDM-bar(s), potential_clip) and Φ(home) = 0, on every step
+    (no ψ' gate; a clip at ψ' makes Φ flat beyond it instead). With potential_gamma = the
+    learner's γ it leaves the optimal policy unchanged. The position and punishment parts are
+    unchanged (set position_weight = 0 and punishment = 0 for pure potential shaping)."""
+    potential_gamma: float = 1.0
+    """γ in F = γ Φ(s') − Φ(s); use the learner's γ for policy invariance."""
+    potential_clip: float = math.inf
+    """Φ uses min(JDM-bar, potential_clip): beyond the clip the potential is flat."""
+    potential_log: bool = False
+    """Φ(s) = −delta_weight · ln(max(min(min_j JDM-bar, potential_clip), jdm_floor) / jdm_floor)
+    instead of the linear form: steep near home, where JDM-bar changes by little per step; it is
+    0 at JDM-bar ≤ jdm_floor, so with jdm_floor ≈ ψ the potential is continuous into Φ(home) = 0."""
 
 
 @dataclass(frozen=True)
@@ -76,9 +91,17 @@ class HomingReward:
         cur = np.asarray(jdm_bar_t, dtype=np.float64)
         cost = c.home_cost if terminated else c.step_cost
         delta = position = punishment = 0.0
-        if c.shaping and self._prev_jdm_bar.min() < c.psi_prime and cur.min() < c.psi_prime:
-            delta = float(np.max(self._prev_jdm_bar - cur))  # eq. 11
-            delta = float(np.clip(c.delta_weight * delta, -c.delta_cap, c.delta_cap))
+        gated = self._prev_jdm_bar.min() < c.psi_prime and cur.min() < c.psi_prime
+        if c.shaping and c.potential:
+            phi_prev = self._potential(self._prev_jdm_bar)
+            phi_cur = 0.0 if terminated else self._potential(cur)
+            delta = float(
+                np.clip(c.potential_gamma * phi_cur - phi_prev, -c.delta_cap, c.delta_cap)
+            )
+        if c.shaping and gated:
+            if not c.potential:
+                delta = float(np.max(self._prev_jdm_bar - cur))  # eq. 11
+                delta = float(np.clip(c.delta_weight * delta, -c.delta_cap, c.delta_cap))
             position = min(c.position_weight / max(float(cur.min()), c.jdm_floor), c.position_cap)
         total = cost + delta + position
         if c.shaping and self._prev_total is not None and self._prev_total > 0 and total < 0:
@@ -87,3 +110,11 @@ class HomingReward:
         self._prev_jdm_bar = cur.copy()
         self._prev_total = total
         return RewardParts(cost, delta, position, punishment, total)
+
+    def _potential(self, jdm_bar: np.ndarray) -> float:
+        """Φ(s) = −delta_weight · min(min_j JDM-bar(s), potential_clip), or its log."""
+        c = self.config
+        j = min(float(jdm_bar.min()), c.potential_clip)
+        if c.potential_log:
+            return -c.delta_weight * math.log(max(j, c.jdm_floor) / c.jdm_floor)
+        return -c.delta_weight * j
