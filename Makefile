@@ -35,8 +35,8 @@ test: setup
 
 bench: setup
 	$(PY) benchmarks/bench_env.py
-	@for b in benchmarks/bench_learner.py benchmarks/bench_records.py; do \
-	  if [ -f $$b ]; then $(PY) $$b || exit 1; fi; done
+	$(PY) benchmarks/bench_learner.py
+	$(PY) benchmarks/bench_records.py --source sim
 
 lint: setup
 	$(VENV)/bin/ruff check homing pipeline tests benchmarks

@@ -70,49 +70,53 @@ calibrate:                         # ours: how psi and psi' are measured (the pa
   psi_margin: 0.8                  # psi = margin * lowest statistic over the far poses
   monotone_tolerance: 0.002        # psi': JDM-bar may dip this much and still count as rising
 
-# ---- the learner: our configuration (the default run); `paper` below is the paper as written
+# ---- the learner: our configuration (the default run); `paper` below is the paper as written.
+# Values marked "ours" differ from or add to the paper; README, "Ours against the paper", says why.
 agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
-  gamma: 0.98                      # ours (paper: 1, section V-A): see README, "ours vs the paper"
-  lambda: 0.8                      # section V-A
-  alpha0: 0.001                    # eq. 14; value ours (the paper: "a low learning rate")
+  gamma: 0.98                      # ours (paper: 1, section V-A)
+  lambda: 0.9                      # ours (paper: 0.8, section V-A)
+  alpha0: 0.003                    # eq. 14; value ours (the paper: "a low learning rate")
   n0: 0.2                          # eq. 14; value ours
   alpha_schedule: boyan            # eq. 14
   policy: eps_gibbs                # eq. 15-17, normalised sum
-  temperature: 1.0                 # eq. 15 (tau = 1)
+  temperature: 0.1                 # ours (eq. 15 has tau = 1): Q differences are ~0.1-1
   epsilon0: 0.5                    # section V-B: "almost 50%"
   epsilon_min: 0.05                # ours
   epsilon_decay_fraction: 0.6      # ours: epsilon reaches epsilon_min after 60% of the episodes
   epsilon_schedule: exponential    # ours
-  traces: accumulating             # eq. 13
-  update: paper                    # Fig. 3: only theta(a_t) moves
-  theta_init: 1.0                  # Fig. 3
+  traces: replacing                # ours (eq. 13: accumulating)
+  update: textbook                 # ours: every theta(a) by its own trace (Fig. 3: only theta(a_t))
+  theta_init: 1.0                  # Fig. 3 (used when pessimistic_init is off)
   centring: true                   # ours: running mean subtracted, bias feature added
-  pessimistic_init: true           # ours: bias weight starts at bias_init, the others at weight_init
-  bias_init: -50.0                 # ours
+  pessimistic_init: true           # ours: weights start at weight_init, the bias at bias_init
+  bias_init: 0.0                   # ours
   weight_init: 0.0                 # ours
 
 reward:                            # eq. 11-12, section IV-L
-  shaping: false                   # ours: cost only (paper: eq. 11-12 shaping on)
+  shaping: true                    # eq. 12
+  potential: true                  # ours: the differential part as potential-based shaping
+  potential_gamma: 1.0             # ours
+  delta_weight: 100.0              # ours: Phi = -100 * min_j JDM-bar
+  position_weight: 0.0             # ours: no 1/JDM position signal (it rewards loitering)
+  punishment: 0.0                  # ours (section IV-L: a "severe punishment", value not given)
   step_cost: -1.0                  # section IV-F
   home_cost: 0.0                   # section IV-F: the cost is for steps "without reaching home"
-  delta_weight: 1.0                # eq. 12
-  position_weight: 1.0             # eq. 12
-  punishment: -5.0                 # section IV-L; value ours
   psi_prime_scale: 1.0             # psi' = this x the calibrated psi'
 
 termination:
   rule: min_view_mean              # ours: Fig. 3's min_j JDM-bar (paper section IV-E: min over c, j)
 
 paper:                             # the paper exactly as written (overrides of the three above)
-  agent: {gamma: 1.0, centring: false, pessimistic_init: false, theta_init: 1.0, update: paper}
-  reward: {shaping: true}
+  agent: {gamma: 1.0, lambda: 0.8, alpha0: 0.0001, temperature: 1.0, traces: accumulating,
+          update: paper, theta_init: 1.0, centring: false, pessimistic_init: false}
+  reward: {shaping: true, potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0}
   termination: {rule: min_channel_view, psi_prime_from_psi: 1.1764706}  # psi'/psi = 2/1.7 as in section V-A
 
 train:                             # section V: 8 trials x 500 episodes from the training start
   config: ours                     # ours | paper
   seeds: [0, 1, 2, 3, 4, 5, 6, 7]  # one per trial
   episodes: 500
-  max_episode_steps: 1000          # ours (also world.max_episode_steps)
+  max_episode_steps: 500           # ours: step limit per training episode
   workers: 2                       # trials run in this many processes at once
   log: {jpeg_quality: 75, phi_dtype: float16}
 
@@ -130,18 +134,20 @@ evaluate:                          # ours: the paper reports no evaluation proto
   policies: [greedy, final]
 
 ablation:                          # ours, the paper, and ours with one change off (smaller budget)
-  seeds: [100, 101, 102]           # 3 trials per variant
-  episodes: 100
-  max_episode_steps: 500
+  seeds: [100, 101]                # 2 trials per variant
+  episodes: 60
+  max_episode_steps: 300
   workers: 2
   window: 20                       # episodes averaged at the start and end of each trial
-  variants:
+  variants:                        # each: ours with the listed overrides
     ours: {}
     paper: {preset: paper}
     no_centring: {agent: {centring: false}}
-    no_pessimistic_init: {agent: {pessimistic_init: false}}
+    no_potential_shaping: {reward: {shaping: false}}
+    temperature_1: {agent: {temperature: 1.0}}
+    accumulating_traces: {agent: {traces: accumulating}}
+    paper_update: {agent: {update: paper}}
     gamma_1: {agent: {gamma: 1.0}}
-    paper_reward: {reward: {shaping: true}}
   log: {jpeg_quality: 75, phi_dtype: float16}
 
 analyze:

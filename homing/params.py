@@ -47,7 +47,7 @@ def validate(model: type[M], data: object, section: str) -> M:
     except pydantic.ValidationError as err:
         problems = []
         for e in err.errors():
-            loc = [str(p) for p in (section, *e["loc"])]
+            loc = [str(p) for p in (section, *e["loc"]) if p != ""]
             msg = e["msg"].removeprefix("Value error, ")
             # Cross-field checks say which key they are about as "key: why".
             sub = re.match(r"^([A-Za-z_][\w.\[\]]*): (.*)$", msg)

@@ -58,6 +58,10 @@ def make_reward(v: Variant, psi_prime: float) -> HomingReward:
             position_cap=math.inf if r.position_cap is None else r.position_cap,
             jdm_floor=r.jdm_floor,
             punishment=r.punishment,
+            potential=r.potential,
+            potential_gamma=r.potential_gamma,
+            potential_clip=math.inf if r.potential_clip is None else r.potential_clip,
+            potential_log=r.potential_log,
         )
     )
 

@@ -63,6 +63,12 @@ class RewardParams(Strict):
     """Cap on the weighted 1/JDM; None: no cap."""
     jdm_floor: Annotated[float, Field(gt=0)] = 1e-3
     punishment: float = -5.0
+    potential: bool = False
+    """Ours: the differential part as potential-based shaping on JDM-bar (Ng et al. 1999)."""
+    potential_gamma: Annotated[float, Field(ge=0, le=1)] = 1.0
+    potential_clip: Annotated[float, Field(gt=0)] | None = None
+    """Φ is flat beyond this JDM-bar; None: no clip."""
+    potential_log: bool = False
     psi_prime_scale: Annotated[float, Field(gt=0)] = 1.0
     """ψ′ used = this × the calibrated ψ′ (the paper variant rescales by its own ratio)."""
 
@@ -100,7 +106,8 @@ def variant(params: dict, overrides: dict | None = None, name: str = "ours") -> 
         if section not in params:
             raise ParamsError(f"params.yaml: missing section '{section}'")
     base = {k: params[k] for k in ("agent", "reward", "termination")}
-    return validate(Variant, _merge(base, overrides or {}), name)
+    # Ours is the agent/reward/termination sections themselves: name the keys as they stand.
+    return validate(Variant, _merge(base, overrides or {}), "" if name == "ours" else name)
 
 
 def named_variant(params: dict, name: str) -> Variant:
