@@ -190,7 +190,16 @@ def layout(cfg: WorldConfig) -> dict:
     """The arena as plain data (for maps in logs and figures; no SAPIEN needed to read it)."""
     return {
         "arena": {"size": list(cfg.arena.size)},
-        "objects": [{"name": n, "x": x, "y": y, "radius": r} for n, x, y, r in cfg.obstacles()],
+        "objects": [
+            {
+                "name": n,
+                "x": x,
+                "y": y,
+                "radius": r,
+                **({"corners": cfg.objects.tv.corners()} if n == "tv" else {}),
+            }
+            for n, x, y, r in cfg.obstacles()
+        ],
         "home": {"x": cfg.home.x, "y": cfg.home.y, "yaw": cfg.home.yaw},
         "start": {"x": cfg.start.x, "y": cfg.start.y, "yaw": cfg.start.yaw},
         "robot_radius": cfg.robot.diameter / 2,
