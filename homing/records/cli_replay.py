@@ -91,14 +91,16 @@ def run(args: argparse.Namespace) -> int:
         f"from {episode_file}{note}",
         file=sys.stderr,
     )
-    replay(ep, save=args.save, serve=args.serve, web_port=args.web_port)
+    # Keep the recording alive: with --serve its gRPC server lives only as long as it does.
+    rec, link = replay(ep, save=args.save, serve=args.serve, web_port=args.web_port)
     if args.save is not None:
         print(f"wrote {args.save}", file=sys.stderr)
     elif args.serve:
-        print(f"web viewer on http://localhost:{args.web_port} (Ctrl-C to stop)", file=sys.stderr)
+        print(f"web viewer: open {link} (Ctrl-C to stop)", file=sys.stderr)
         try:
             while True:
                 time.sleep(3600)
         except KeyboardInterrupt:
             pass
+    del rec  # shuts the gRPC server down
     return 0

@@ -13,6 +13,7 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 import numpy as np
 import pyarrow as pa
@@ -257,16 +258,20 @@ def episode_recording(ep: Episode) -> rr.RecordingStream:
 
 def replay(
     ep: Episode, *, save: str | Path | None = None, serve: bool = False, web_port: int | None = None
-) -> rr.RecordingStream:
+) -> tuple[rr.RecordingStream, str | None]:
     """Send ``ep`` to a viewer: an .rrd file (``save``), a local web viewer (``serve``),
-    or else a spawned native viewer. Returns the recording (flushed)."""
+    or else a spawned native viewer. Returns the recording (flushed; with ``serve`` its gRPC
+    server lives as long as it does) and, with ``serve``, the link that opens it."""
     rec = episode_recording(ep)
     bp = blueprint(len(ep.meta.actions))
+    link = None
     if save is not None:
         rec.save(str(save), default_blueprint=bp)
     elif serve:
         uri = rec.serve_grpc(default_blueprint=bp)
         rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=uri)
+        # The viewer's root page shows a welcome screen; ?url= makes it open this recording.
+        link = f"http://localhost:{web_port or 9090}/?url={quote(uri, safe='')}"
     else:
         # Prefer the rerun next to this interpreter (a venv's bin/ is often not on PATH).
         local = Path(sys.executable).with_name("rerun")
@@ -275,4 +280,4 @@ def replay(
     log_arena(rec, ep.meta.arena)
     send_episode(rec, ep)
     rec.flush()
-    return rec
+    return rec, link
