@@ -81,3 +81,26 @@ def test_rerun_importer_decodes_our_mcap(run_root: Path, tmp_path: Path) -> None
     assert any("EncodedImage:blob" in ln and "EncodedImage:media_type" in ln for ln in image_rows)
     assert "homing.Step:message" in printed
     assert "InstancePoses3D:translations" in printed  # foxglove.PoseInFrame
+
+
+def test_serve_keeps_a_grpc_server_up_and_prints_the_link_that_opens_it(run_root):
+    import socket
+    import time
+
+    proc = subprocess.Popen(
+        [HOMING, "replay", str(run_root), "--episode", "1", "--serve", "--web-port", "9197"],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        lines = [proc.stderr.readline() for _ in range(2)]
+        link = next(line for line in lines if "web viewer: open" in line)
+        assert "http://localhost:9197/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A" in link
+        port = int(link.split("%3A")[-1].split("%2F")[0])
+        time.sleep(1.0)  # the recording is sent and the process sleeps: the server must live on
+        with socket.create_connection(("127.0.0.1", port), timeout=5):
+            pass
+        assert proc.poll() is None
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
