@@ -84,7 +84,7 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   epsilon_min: 0.05                # ours
   epsilon_decay_fraction: 0.6      # ours: epsilon reaches epsilon_min after 60% of the episodes
   epsilon_schedule: exponential    # ours
-  traces: replacing                # ours (eq. 13: accumulating)
+  traces: accumulating             # eq. 13
   update: textbook                 # ours: every theta(a) by its own trace (Fig. 3: only theta(a_t))
   theta_init: 1.0                  # Fig. 3 (used when pessimistic_init is off)
   centring: true                   # ours: running mean subtracted, bias feature added
@@ -116,7 +116,7 @@ train:                             # section V: 8 trials x 500 episodes from the
   config: ours                     # ours | paper
   seeds: [0, 1, 2, 3, 4, 5, 6, 7]  # one per trial
   episodes: 500
-  max_episode_steps: 500           # ours: step limit per training episode
+  max_episode_steps: 300           # ours: step limit per training episode (about 5x the shortest path)
   workers: 2                       # trials run in this many processes at once
   log: {jpeg_quality: 75, phi_dtype: float16}
 
@@ -135,19 +135,21 @@ evaluate:                          # ours: the paper reports no evaluation proto
 
 ablation:                          # ours, the paper, and ours with one change off (smaller budget)
   seeds: [100, 101]                # 2 trials per variant
-  episodes: 60
+  episodes: 40
   max_episode_steps: 300
   workers: 2
-  window: 20                       # episodes averaged at the start and end of each trial
-  variants:                        # each: ours with the listed overrides
+  window: 10                       # episodes averaged at the start and end of each trial
+  variants:                        # each: ours with one change undone (or the paper itself)
     ours: {}
     paper: {preset: paper}
     no_centring: {agent: {centring: false}}
-    no_potential_shaping: {reward: {shaping: false}}
+    paper_init: {agent: {pessimistic_init: false}}             # theta_0 = 1 (Fig. 3)
+    paper_reward: {reward: {potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0}}
     temperature_1: {agent: {temperature: 1.0}}
-    accumulating_traces: {agent: {traces: accumulating}}
     paper_update: {agent: {update: paper}}
     gamma_1: {agent: {gamma: 1.0}}
+    lambda_0.8: {agent: {lambda: 0.8}}
+    paper_termination: {termination: {rule: min_channel_view}}
   log: {jpeg_quality: 75, phi_dtype: float16}
 
 analyze:
