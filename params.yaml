@@ -76,13 +76,13 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   gamma: 0.98                      # ours (paper: 1, section V-A)
   lambda: 0.9                      # ours (paper: 0.8, section V-A)
   alpha0: 0.003                    # eq. 14; value ours (the paper: "a low learning rate")
-  n0: 0.2                          # eq. 14; value ours
+  n0: 0.06                         # eq. 14; value ours: alpha halves by episode ~30 of 500
   alpha_schedule: boyan            # eq. 14
   policy: eps_gibbs                # eq. 15-17, normalised sum
   temperature: 0.1                 # ours (eq. 15 has tau = 1): Q differences are ~0.1-1
   epsilon0: 0.5                    # section V-B: "almost 50%"
   epsilon_min: 0.05                # ours
-  epsilon_decay_fraction: 0.6      # ours: epsilon reaches epsilon_min after 60% of the episodes
+  epsilon_decay_fraction: 0.18     # ours: epsilon reaches epsilon_min after 90 of 500 episodes
   epsilon_schedule: exponential    # ours
   traces: accumulating             # eq. 13
   update: textbook                 # ours: every theta(a) by its own trace (Fig. 3: only theta(a_t))
