@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
+from queue import Empty
 from typing import Any
 
 from homing.errors import HomingError
@@ -16,17 +17,29 @@ from homing.errors import HomingError
 Progress = Callable[[str, int, int, int], None]
 
 
-def _init() -> None:
+_QUEUE = None
+
+
+def _init(queue) -> None:
+    global _QUEUE
+    _QUEUE = queue
     os.environ.setdefault("LP_NUM_THREADS", "1")  # the jobs themselves use the cores
     import signal
     import sys
 
     # SIGTERM (from dvc or a scheduler) becomes SystemExit, so open logs are closed cleanly.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    if sys.platform.startswith("linux"):  # and a worker must not outlive its stage
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
 
-def _call(fn: Callable[[Any, Progress], Any], spec: Any, queue) -> Any:
-    return fn(spec, lambda *msg: queue.put(msg))
+def _call(fn: Callable[[Any, Progress], Any], spec: Any) -> Any:
+    try:
+        return fn(spec, lambda *msg: _QUEUE.put(msg))
+    except SystemExit as stop:  # SIGTERM: the job's logs are closed by now; leave the pool
+        os._exit(stop.code if isinstance(stop.code, int) else 1)
 
 
 def run_parallel(
@@ -65,30 +78,33 @@ def run_parallel(
         from concurrent.futures import ProcessPoolExecutor, wait
 
         ctx = mp.get_context("spawn")
-        with ctx.Manager() as manager:
-            queue = manager.Queue()
-            with ProcessPoolExecutor(
-                max_workers=workers, mp_context=ctx, initializer=_init
-            ) as pool:
-                futures = [pool.submit(_call, fn, s, queue) for s in specs]
-                pending = set(futures)
-                while pending:
-                    _, pending = wait(pending, timeout=0.2)
-                    while not queue.empty():
-                        progress(*queue.get())
-                    for i, f in enumerate(futures):
-                        if f.done() and f.exception() is not None:
-                            err = f.exception()
-                            for other in pending:
-                                other.cancel()
-                            if isinstance(err, HomingError):
-                                raise err
-                            raise HomingError(
-                                f"job {i} failed: {type(err).__name__}: {err}"
-                            ) from err
-                while not queue.empty():
-                    progress(*queue.get())
-                return [f.result() for f in futures]
+        queue = ctx.Queue()  # reaches the workers through the initializer
+        with ProcessPoolExecutor(
+            max_workers=workers, mp_context=ctx, initializer=_init, initargs=(queue,)
+        ) as pool:
+            futures = [pool.submit(_call, fn, s) for s in specs]
+            pending = set(futures)
+
+            def drain() -> None:
+                while True:
+                    try:
+                        progress(*queue.get_nowait())
+                    except Empty:
+                        return
+
+            while pending:
+                _, pending = wait(pending, timeout=0.2)
+                drain()
+                for i, f in enumerate(futures):
+                    if f.done() and f.exception() is not None:
+                        err = f.exception()
+                        for other in pending:
+                            other.cancel()
+                        if isinstance(err, HomingError):
+                            raise err
+                        raise HomingError(f"job {i} failed: {type(err).__name__}: {err}") from err
+            drain()
+            return [f.result() for f in futures]
     finally:
         for b in bars.values():
             b.close()
