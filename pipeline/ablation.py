@@ -2,41 +2,32 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 from homing.errors import exit_on_error
 from homing.experiment import summary
-from homing.experiment.build import load_thresholds
-from homing.experiment.calibrate import FeaturesConfig
 from homing.experiment.config import AblationParams, as_dict, describe, named_variant
+from homing.experiment.inputs import load_inputs, stage_parser
 from homing.experiment.parallel import run_parallel
 from homing.experiment.train import CHECKPOINT, TrialSpec, prepare_run_dir, run_trial, trial_dir
-from homing.params import read_params, validate
+from homing.params import validate
 from homing.records.meta import params_hash
-from homing.sim.config import WorldConfig
-from homing.sim.snapshots import load as load_snapshots
 
 
 @exit_on_error
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--snapshots", type=Path, default=Path("data/snapshots"))
-    parser.add_argument("--thresholds", type=Path, default=Path("data/calibration/thresholds.json"))
+    parser = stage_parser(__doc__)
     parser.add_argument("--train-metrics", type=Path, default=Path("data/metrics/train.json"))
     parser.add_argument("--out", type=Path, default=Path("data/ablation"))
     parser.add_argument("--metrics", type=Path, default=Path("data/metrics/ablation.json"))
     args = parser.parse_args()
 
-    params = read_params(args.params)
-    world = validate(WorldConfig, params.get("world"), "world")
-    features = validate(FeaturesConfig, params.get("features"), "features")
-    ab = validate(AblationParams, params.get("ablation"), "ablation")
-    variants = {name: named_variant(params, name) for name in ab.variants}
-    thresholds = load_thresholds(args.thresholds)
-    _, views_meta = load_snapshots(args.snapshots)
+    inputs = load_inputs(args)
+    world, features, thresholds = inputs.world, inputs.features, inputs.thresholds
+    ab = validate(AblationParams, inputs.params.get("ablation"), "ablation")
+    variants = {name: named_variant(inputs.params, name) for name in ab.variants}
+    views_meta = {"views": inputs.views}
 
     specs, done = [], 0
     for name, v in variants.items():

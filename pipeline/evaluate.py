@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 import shutil
 from pathlib import Path
@@ -11,35 +10,28 @@ from tqdm import tqdm
 
 from homing.errors import HomingError, exit_on_error
 from homing.experiment import evaluate as ev
-from homing.experiment.build import load_thresholds
-from homing.experiment.calibrate import FeaturesConfig
 from homing.experiment.config import TrainParams, as_dict, named_variant
+from homing.experiment.inputs import load_inputs, stage_parser
 from homing.experiment.parallel import run_parallel
 from homing.experiment.train import CHECKPOINT, trial_dir, write_tsv
-from homing.params import read_params, validate
-from homing.sim.config import Pose2D, WorldConfig
-from homing.sim.snapshots import load as load_snapshots
+from homing.params import validate
+from homing.sim.config import Pose2D
 
 
 @exit_on_error
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--snapshots", type=Path, default=Path("data/snapshots"))
-    parser.add_argument("--thresholds", type=Path, default=Path("data/calibration/thresholds.json"))
+    parser = stage_parser(__doc__)
     parser.add_argument("--train", type=Path, default=Path("data/train"))
     parser.add_argument("--out", type=Path, default=Path("data/evaluate"))
     parser.add_argument("--metrics", type=Path, default=Path("data/metrics/evaluate.json"))
     args = parser.parse_args()
 
-    params = read_params(args.params)
-    world = validate(WorldConfig, params.get("world"), "world")
-    features = validate(FeaturesConfig, params.get("features"), "features")
-    train = validate(TrainParams, params.get("train"), "train")
-    p = validate(ev.EvaluateParams, params.get("evaluate"), "evaluate")
-    variant = named_variant(params, train.config)
-    thresholds = load_thresholds(args.thresholds)
-    _, views_meta = load_snapshots(args.snapshots)
+    inputs = load_inputs(args)
+    world, features, thresholds = inputs.world, inputs.features, inputs.thresholds
+    train = validate(TrainParams, inputs.params.get("train"), "train")
+    p = validate(ev.EvaluateParams, inputs.params.get("evaluate"), "evaluate")
+    variant = named_variant(inputs.params, train.config)
+    views_meta = {"views": inputs.views}
     views = [Pose2D(x=v["x"], y=v["y"], yaw_deg=v["yaw_deg"]) for v in views_meta["views"]]
     checkpoints = [trial_dir(args.train, k) / CHECKPOINT for k in range(len(train.seeds))]
     missing = [str(c) for c in checkpoints if not c.exists()]

@@ -2,42 +2,34 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 from homing.errors import exit_on_error
 from homing.experiment import summary
-from homing.experiment.build import load_thresholds
-from homing.experiment.calibrate import FeaturesConfig
 from homing.experiment.config import TrainParams, as_dict, named_variant
+from homing.experiment.inputs import load_inputs, stage_parser
 from homing.experiment.train import TrialSpec, prepare_run_dir, run_trials, write_tsv
-from homing.params import read_params, validate
+from homing.params import validate
 from homing.records.meta import params_hash
-from homing.sim.config import Pose2D, WorldConfig
+from homing.sim.config import Pose2D
 from homing.sim.planner import shortest_path
-from homing.sim.snapshots import load as load_snapshots
 
 
 @exit_on_error
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--snapshots", type=Path, default=Path("data/snapshots"))
-    parser.add_argument("--thresholds", type=Path, default=Path("data/calibration/thresholds.json"))
+    parser = stage_parser(__doc__)
     parser.add_argument("--out", type=Path, default=Path("data/train"))
     parser.add_argument("--metrics", type=Path, default=Path("data/metrics/train.json"))
     parser.add_argument("--plots", type=Path, default=Path("data/plots/train.tsv"))
     args = parser.parse_args()
 
     # Validate everything before touching any output.
-    params = read_params(args.params)
-    world = validate(WorldConfig, params.get("world"), "world")
-    features = validate(FeaturesConfig, params.get("features"), "features")
-    train = validate(TrainParams, params.get("train"), "train")
-    variant = named_variant(params, train.config)
-    thresholds = load_thresholds(args.thresholds)
-    _, views_meta = load_snapshots(args.snapshots)
+    inputs = load_inputs(args)
+    world, features, thresholds = inputs.world, inputs.features, inputs.thresholds
+    train = validate(TrainParams, inputs.params.get("train"), "train")
+    variant = named_variant(inputs.params, train.config)
+    views_meta = {"views": inputs.views}
 
     recorded = {
         "world": world.model_dump(),

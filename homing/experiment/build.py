@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,7 +14,11 @@ from homing.errors import HomingError
 from homing.experiment.calibrate import FeaturesConfig
 from homing.experiment.config import Variant
 from homing.learner import SarsaConfig, SarsaLambda
+from homing.sim.config import Pose2D, WorldConfig
 from homing.vision import HomingReward, HomingVision, RewardConfig, VisionConfig
+
+if TYPE_CHECKING:
+    from homing.sim import HomingEnv
 
 
 def load_thresholds(path: str | Path) -> dict:
@@ -94,3 +100,84 @@ def agent_config(v: Variant, n_features: int, episodes: int) -> SarsaConfig:
 
 def make_agent(v: Variant, n_features: int, episodes: int, seed: int) -> SarsaLambda:
     return SarsaLambda(agent_config(v, n_features, episodes), rng=np.random.default_rng(seed))
+
+
+@dataclass
+class Experiment:
+    """A world with the JDM task plugged in, and a learner: what a trial or an evaluation runs."""
+
+    world: WorldConfig
+    views: list[Pose2D]
+    vision: HomingVision
+    agent: SarsaLambda
+    env: HomingEnv
+    arena: dict
+    """Layout for the logs' maps: arena, objects, home, start, stored views, ψ and ψ′."""
+
+
+def build_experiment(
+    world: dict,
+    variant: dict,
+    features: dict,
+    thresholds: dict,
+    snapshots: str,
+    episodes: int,
+    seed: int,
+    max_episode_steps: int | None,
+    learn_sigma: bool,
+) -> Experiment:
+    """Everything from plain data (specs cross process boundaries as dicts)."""
+    from homing.experiment.task import JDMTask
+    from homing.sim import HomingEnv
+    from homing.sim import snapshots as snaps
+    from homing.sim.scene import layout
+
+    w = WorldConfig.model_validate(world)
+    if max_episode_steps:
+        w = w.model_copy(update={"max_episode_steps": max_episode_steps})
+    v = Variant.model_validate(variant)
+    images, meta = snaps.load(Path(snapshots))
+    views = [Pose2D(x=p["x"], y=p["y"], yaw_deg=p["yaw_deg"]) for p in meta["views"]]
+    psi, psi_prime = thresholds_for(v, thresholds)
+    vision = make_vision(images, FeaturesConfig.model_validate(features), v, psi)
+    agent = make_agent(v, vision.n_features, episodes, seed)
+    env = HomingEnv(config=w, task=JDMTask(vision, make_reward(v, psi_prime), learn_sigma))
+    arena = {
+        **layout(w),
+        "stored_views": [{"x": p.x, "y": p.y, "yaw": p.yaw} for p in views],
+        "thresholds": {"psi": psi, "psi_prime": psi_prime},
+    }
+    return Experiment(w, views, vision, agent, env, arena)
+
+
+def record_step(
+    log,
+    t: int,
+    obs,
+    info: dict,
+    action: int,
+    q,
+    exploratory: bool,
+    epsilon: float,
+    alpha: float,
+    terminated: bool,
+    truncated: bool,
+) -> None:
+    """Write one env step (view, features, JDM, reward parts, Q, pose) to an episode log."""
+    m = info["measures"]
+    log.write_step(
+        step=t,
+        image=obs,
+        phi=m.phi,
+        action=action,
+        reward=info["reward_parts"],
+        jdm=m.jdm,
+        jdm_mean=m.jdm_bar,
+        q=q,
+        epsilon=epsilon,
+        alpha=alpha,
+        exploratory=exploratory,
+        pose=tuple(info["pose"]),
+        terminated=terminated,
+        truncated=truncated,
+    )

@@ -140,38 +140,26 @@ class EvalSpec:
 
 def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
     """Every policy × start of one trial; returns one row per episode."""
-    from homing.experiment.build import make_agent, make_reward, make_vision, thresholds_for
-    from homing.experiment.calibrate import FeaturesConfig
-    from homing.experiment.config import Variant
-    from homing.experiment.task import JDMTask
+    from homing.experiment.build import build_experiment, record_step
     from homing.experiment.train import load_checkpoint
     from homing.learner import action_probabilities, sample_action
     from homing.records import RunMeta, RunRecorder
-    from homing.sim import HomingEnv
-    from homing.sim import snapshots as snaps
-    from homing.sim.config import Pose2D, WorldConfig
     from homing.sim.planner import near_any
-    from homing.sim.scene import layout
 
     p = EvaluateParams.model_validate(spec.evaluate)
-    world = WorldConfig.model_validate(spec.world).model_copy(
-        update={"max_episode_steps": p.max_episode_steps}
+    x = build_experiment(
+        spec.world,
+        spec.variant,
+        spec.features,
+        spec.thresholds,
+        spec.snapshots,
+        spec.episodes_trained,
+        0,
+        p.max_episode_steps,
+        learn_sigma=False,
     )
-    variant = Variant.model_validate(spec.variant)
-    images, meta = snaps.load(Path(spec.snapshots))
-    views = [Pose2D(x=v["x"], y=v["y"], yaw_deg=v["yaw_deg"]) for v in meta["views"]]
-    psi, psi_prime = thresholds_for(variant, spec.thresholds)
-    vision = make_vision(images, FeaturesConfig.model_validate(spec.features), variant, psi)
-    agent = make_agent(variant, vision.n_features, spec.episodes_trained, seed=0)
+    views, vision, agent, env, arena = x.views, x.vision, x.agent, x.env, x.arena
     load_checkpoint(Path(spec.checkpoint), agent, vision)  # θ, centring and σ as trained
-    env = HomingEnv(
-        config=world, task=JDMTask(vision, make_reward(variant, psi_prime), learn_sigma=False)
-    )
-    arena = {
-        **layout(world),
-        "stored_views": [{"x": v.x, "y": v.y, "yaw": v.yaw} for v in views],
-        "thresholds": {"psi": psi, "psi_prime": psi_prime},
-    }
     # The paper's final policy: ε-greedy + Gibbs at the ε of the last training episode.
     cfg = agent.config
     final_epsilon = _last_epsilon(agent)
@@ -206,21 +194,9 @@ def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
                     obs, r, terminated, truncated, info = env.step(action)
                     m = info["measures"]
                     poses.append(info["pose"])
-                    log.write_step(
-                        step=t,
-                        image=obs,
-                        phi=m.phi,
-                        action=action,
-                        reward=info["reward_parts"],
-                        jdm=m.jdm,
-                        jdm_mean=m.jdm_bar,
-                        q=q,
-                        epsilon=final_epsilon if policy == "final" else 0.0,
-                        alpha=0.0,
-                        exploratory=exploratory,
-                        pose=tuple(info["pose"]),
-                        terminated=terminated,
-                        truncated=truncated,
+                    eps = final_epsilon if policy == "final" else 0.0
+                    record_step(
+                        log, t, obs, info, action, q, exploratory, eps, 0.0, terminated, truncated
                     )
                     if terminated or truncated:
                         break

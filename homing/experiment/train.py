@@ -123,34 +123,23 @@ def run_trial(
 ) -> list[dict]:
     """Train one trial (resuming from its checkpoint if there is one); returns its metrics rows."""
     # Imports here: worker processes import SAPIEN only after their environment is set.
-    from homing.experiment.build import make_agent, make_reward, make_vision, thresholds_for
-    from homing.experiment.calibrate import FeaturesConfig
-    from homing.experiment.config import Variant
-    from homing.experiment.task import JDMTask
+    from homing.experiment.build import build_experiment, record_step
     from homing.records import RunMeta, RunRecorder
-    from homing.sim import HomingEnv
-    from homing.sim import snapshots as snaps
-    from homing.sim.config import Pose2D, WorldConfig
-    from homing.sim.scene import layout
 
     # ---- set-up: world, stored views, vision, reward, learner --------------------------
-    world = WorldConfig.model_validate(spec.world)
-    if spec.max_episode_steps:
-        world = world.model_copy(update={"max_episode_steps": spec.max_episode_steps})
-    variant = Variant.model_validate(spec.variant)
-    images, meta = snaps.load(Path(spec.snapshots))
-    views = [Pose2D(x=v["x"], y=v["y"], yaw_deg=v["yaw_deg"]) for v in meta["views"]]
-    psi, psi_prime = thresholds_for(variant, spec.thresholds)
-    vision = make_vision(images, FeaturesConfig.model_validate(spec.features), variant, psi)
-    reward = make_reward(variant, psi_prime)
-    agent = make_agent(variant, vision.n_features, spec.episodes, spec.seed)
-    env = HomingEnv(config=world, task=JDMTask(vision, reward, learn_sigma=True))
-    arena = {
-        **layout(world),
-        "stored_views": [{"x": v.x, "y": v.y, "yaw": v.yaw} for v in views],
-        "thresholds": {"psi": psi, "psi_prime": psi_prime},
-    }
-    run_meta = RunMeta(params=spec.params, seed=spec.seed, arena=arena)
+    x = build_experiment(
+        spec.world,
+        spec.variant,
+        spec.features,
+        spec.thresholds,
+        spec.snapshots,
+        spec.episodes,
+        spec.seed,
+        spec.max_episode_steps,
+        learn_sigma=True,
+    )
+    world, views, vision, agent, env = x.world, x.views, x.vision, x.agent, x.env
+    run_meta = RunMeta(params=spec.params, seed=spec.seed, arena=x.arena)
     recorder = RunRecorder(Path(spec.out) / "logs", run_meta, **spec.log)
 
     # ---- resume from the last finished episode -----------------------------------------
@@ -183,21 +172,8 @@ def run_trial(
                 m = info["measures"]
                 out = agent.step(r, m.phi, terminated)  # CRUCIAL: learns, then picks a_{t+1}
                 poses.append(info["pose"])
-                log.write_step(
-                    step=t,
-                    image=obs,
-                    phi=m.phi,
-                    action=action,
-                    reward=info["reward_parts"],
-                    jdm=m.jdm,
-                    jdm_mean=m.jdm_bar,
-                    q=q,
-                    epsilon=epsilon,
-                    alpha=alpha,
-                    exploratory=exploratory,
-                    pose=tuple(info["pose"]),
-                    terminated=terminated,
-                    truncated=truncated,
+                record_step(
+                    log, t, obs, info, action, q, exploratory, epsilon, alpha, terminated, truncated
                 )
                 if progress and t % 50 == 0:
                     progress("step", spec.trial, episode, t)
