@@ -37,6 +37,7 @@ stages:
     cmd: python pipeline/train.py
     deps:
       - pipeline/train.py
+      - homing/experiment/inputs.py
       - homing/experiment/train.py
       - homing/experiment/build.py
       - homing/experiment/config.py
@@ -73,6 +74,9 @@ stages:
     cmd: python pipeline/evaluate.py
     deps:
       - pipeline/evaluate.py
+      - homing/experiment/inputs.py
+      - homing/experiment/parallel.py
+      - homing/experiment/train.py
       - homing/experiment/evaluate.py
       - homing/experiment/build.py
       - homing/experiment/config.py
@@ -104,6 +108,9 @@ stages:
     cmd: python pipeline/ablation.py
     deps:
       - pipeline/ablation.py
+      - homing/experiment/inputs.py
+      - homing/analysis/figures.py
+      - homing/analysis/report.py
       - homing/experiment/train.py
       - homing/experiment/build.py
       - homing/experiment/config.py
@@ -129,6 +136,10 @@ stages:
       - data/ablation:
           persist: true
           push: false
+      - data/ablation.md:
+          cache: false
+      - data/ablation.png:
+          cache: false
     metrics:
       - data/metrics/ablation.json:
           cache: false
@@ -144,7 +155,6 @@ stages:
       - data/evaluate
       - data/metrics/train.json
       - data/metrics/evaluate.json
-      - data/metrics/ablation.json
     params:
       - train
       - analyze

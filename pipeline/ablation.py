@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from homing.analysis.figures import ablation_bars
+from homing.analysis.report import ablation_markdown
 from homing.errors import exit_on_error
 from homing.experiment import summary
 from homing.experiment.config import AblationParams, as_dict, describe, named_variant
@@ -21,6 +23,8 @@ def main() -> None:
     parser.add_argument("--train-metrics", type=Path, default=Path("data/metrics/train.json"))
     parser.add_argument("--out", type=Path, default=Path("data/ablation"))
     parser.add_argument("--metrics", type=Path, default=Path("data/metrics/ablation.json"))
+    parser.add_argument("--report", type=Path, default=Path("data/ablation.md"))
+    parser.add_argument("--figure", type=Path, default=Path("data/ablation.png"))
     args = parser.parse_args()
 
     inputs = load_inputs(args)
@@ -107,6 +111,8 @@ def main() -> None:
     }
     args.metrics.parent.mkdir(parents=True, exist_ok=True)
     args.metrics.write_text(json.dumps(result, indent=2) + "\n")
+    ablation_bars(table, shortest, args.figure)
+    args.report.write_text(ablation_markdown(result, args.figure.name))
     for name, t in table.items():
         print(
             f"ablation[{name}]: {t['converged_trials']}/{t['n_trials']} converged, "

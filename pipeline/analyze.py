@@ -49,8 +49,6 @@ def main() -> None:
 
     train_metrics = load_json(d / "metrics/train.json")
     evaluate_metrics = load_json(d / "metrics/evaluate.json")
-    ablation_path = d / "metrics/ablation.json"
-    ablation = load_json(ablation_path) if ablation_path.exists() else None
     thresholds = load_json(d / "calibration/thresholds.json")
     views = load_json(d / "snapshots/stored_views.json")["views"]
     per_trial = {
@@ -78,8 +76,6 @@ def main() -> None:
         if s["displaced_to"]:
             s["pose"] = s["displaced_to"]
     figures.evaluation_map(eval_rows, starts, layout, views, out / "evaluation_map.png")
-    if ablation:
-        figures.ablation_bars(ablation["variants"], shortest, out / "ablation.png")
 
     sigma = np.array([[r["sigma_mean"] for r in rows] for rows in per_trial.values()]).mean(axis=0)
     k = min(9, len(sigma) - 1)
@@ -88,7 +84,7 @@ def main() -> None:
         "late_change": float(abs(sigma[-1] - sigma[k]) / max(sigma[k], 1e-12)),
     }
     meta = {"rule": variant.termination.rule, "params_hash": params_hash(params)}
-    report = render(train_metrics, evaluate_metrics, ablation, thresholds, sigma_change, meta)
+    report = render(train_metrics, evaluate_metrics, thresholds, sigma_change, meta)
     (d / "report.md").write_text(report)
     print(f"analyze: figures in {out}, report in {d / 'report.md'}")
 

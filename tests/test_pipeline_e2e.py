@@ -82,6 +82,8 @@ def test_every_stage_writes_outputs_that_make_sense(project):
         assert 0 <= evaluation[policy]["spl"] <= 1
     ablation = json.loads((d / "metrics/ablation.json").read_text())
     assert set(ablation["variants"]) == {"ours", "paper"}
+    table = (d / "ablation.md").read_text()
+    assert "| ours |" in table and "| paper |" in table and (d / "ablation.png").stat().st_size > 0
     figures = {p.name for p in (d / "figures").glob("*.png")}
     assert {
         "fig1_rotation.png",
@@ -91,6 +93,7 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     } <= figures
     report = (d / "report.md").read_text()
     assert "trials converged" in report and "figures/fig5_learning.png" in report
+    assert "ablation.md" in report
     # Reproducible: nothing changed, nothing reruns.
     again = dvc("status", cwd=project)
     assert "up to date" in again.stdout, again.stdout

@@ -13,9 +13,7 @@ def _num(x: float | None, fmt: str = ".0f") -> str:
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
 
-def render(
-    train: dict, evaluate: dict, ablation: dict | None, thresholds: dict, sigma: dict, meta: dict
-) -> str:
+def render(train: dict, evaluate: dict, thresholds: dict, sigma: dict, meta: dict) -> str:
     """The report as Markdown (figures are linked relative to data/)."""
     n = train["n_trials"]
     sp = train["shortest_path_steps"]
@@ -103,29 +101,12 @@ def render(
                 f"{_pct(b.get('abduction'))} | {e['false_terminations']} | {_num(e['spl'], '.2f')} | "
                 f"{_num(e['mean_steps_success'])} |"
             )
-    if ablation:
-        lines += [
-            "",
-            "## Ablation (stage `ablation`)",
-            "",
-            ablation_intro(ablation),
-            "",
-            "![ablation](figures/ablation.png)",
-            "",
-        ]
-        lines += [
-            "| variant | what differs from ours | trials converged | last mean steps | home rate, last | effect on last mean steps |",
-            "|---|---|---|---|---|---|",
-        ]
-        ours = ablation["variants"].get("ours", {}).get("last_mean_steps")
-        for name, v in ablation["variants"].items():
-            effect = (
-                "–" if ours is None or name == "ours" else f"{v['last_mean_steps'] - ours:+.0f}"
-            )
-            lines.append(
-                f"| {name} | {v['description']} | {v['converged_trials']}/{v['n_trials']} | {v['last_mean_steps']:.0f} | "
-                f"{_pct(v['home_rate_last'])} | {effect} |"
-            )
+    lines += [
+        "",
+        "## Ablation (stage `ablation`)",
+        "",
+        "Ours, the paper as written, and ours with each change undone alone: [ablation.md](ablation.md).",
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -136,3 +117,20 @@ def ablation_intro(ablation: dict) -> str:
         f"steps per episode (fewer than the full run, to keep `dvc repro` short); means over the last "
         f"{s['window']} episodes."
     )
+
+
+def ablation_markdown(ablation: dict, figure: str) -> str:
+    """``data/ablation.md``: the ablation table and its figure."""
+    lines = ["# Ablation", "", ablation_intro(ablation), "", f"![ablation]({figure})", ""]
+    lines += [
+        "| variant | what differs from ours | trials converged | last mean steps | home rate, last | effect on last mean steps |",
+        "|---|---|---|---|---|---|",
+    ]
+    ours = ablation["variants"].get("ours", {}).get("last_mean_steps")
+    for name, v in ablation["variants"].items():
+        effect = "–" if ours is None or name == "ours" else f"{v['last_mean_steps'] - ours:+.0f}"
+        lines.append(
+            f"| {name} | {v['description']} | {v['converged_trials']}/{v['n_trials']} | {v['last_mean_steps']:.0f} | "
+            f"{_pct(v['home_rate_last'])} | {effect} |"
+        )
+    return "\n".join(lines) + "\n"
