@@ -132,6 +132,7 @@ stages:
       - termination
       - paper
       - ablation
+      - train.episodes
     outs:
       - data/ablation:
           persist: true

@@ -9,10 +9,24 @@ from homing.analysis.figures import ablation_bars
 from homing.analysis.report import ablation_markdown
 from homing.errors import exit_on_error
 from homing.experiment import summary
-from homing.experiment.config import AblationParams, as_dict, describe, named_variant
+from homing.experiment.config import (
+    AblationParams,
+    TrainParams,
+    as_dict,
+    describe,
+    named_variant,
+    same_schedules,
+)
 from homing.experiment.inputs import load_inputs, stage_parser
 from homing.experiment.parallel import run_parallel
-from homing.experiment.train import CHECKPOINT, TrialSpec, prepare_run_dir, run_trial, trial_dir
+from homing.experiment.train import (
+    CHECKPOINT,
+    episodes_done,
+    prepare_run_dir,
+    run_trial,
+    trial_dir,
+    trial_specs,
+)
 from homing.params import validate
 from homing.records.meta import params_hash
 
@@ -28,50 +42,30 @@ def main() -> None:
     args = parser.parse_args()
 
     inputs = load_inputs(args)
-    world, features, thresholds = inputs.world, inputs.features, inputs.thresholds
     ab = validate(AblationParams, inputs.params.get("ablation"), "ablation")
-    variants = {name: named_variant(inputs.params, name) for name in ab.variants}
-    views_meta = {"views": inputs.views}
+    train = validate(TrainParams, inputs.params.get("train"), "train")
+    budget = {"seeds": ab.seeds, "episodes": ab.episodes, "max_episode_steps": ab.max_episode_steps}
 
     specs, done = [], 0
-    for name, v in variants.items():
+    for name in ab.variants:
         out = args.out / name
-        recorded = {
-            "world": world.model_dump(),
-            "features": features.model_dump(),
-            "variant": as_dict(v),
-            "ablation": {
-                "seeds": ab.seeds,
-                "episodes": ab.episodes,
-                "max_episode_steps": ab.max_episode_steps,
-            },
-            "thresholds": thresholds,
-            "stored_views": views_meta["views"],
-        }
+        # The ablation's shorter trials keep the train stage's schedules in absolute episodes.
+        v = named_variant(inputs.params, name)
+        variant = as_dict(same_schedules(v, ab.episodes, train.episodes))
+        recorded = inputs.recorded(variant, ablation=budget)
         prepare_run_dir(out, params_hash(recorded))
-        for k, seed in enumerate(ab.seeds):
-            specs.append(
-                TrialSpec(
-                    trial=k,
-                    seed=seed,
-                    episodes=ab.episodes,
-                    out=str(out),
-                    world=world.model_dump(),
-                    variant=as_dict(v),
-                    features=features.model_dump(),
-                    thresholds=thresholds,
-                    snapshots=str(args.snapshots),
-                    params=recorded,
-                    log=ab.log.model_dump(),
-                    max_episode_steps=ab.max_episode_steps,
-                )
-            )
-            ckpt = trial_dir(out, k) / CHECKPOINT
-            if ckpt.exists():
-                import numpy as np
-
-                with np.load(ckpt) as data:
-                    done += int(data["next_episode"])
+        trials = trial_specs(
+            inputs,
+            variant,
+            ab.seeds,
+            ab.episodes,
+            out,
+            recorded,
+            log=ab.log.model_dump(),
+            max_episode_steps=ab.max_episode_steps,
+        )
+        done += sum(episodes_done(trial_dir(out, s.trial) / CHECKPOINT) for s in trials)
+        specs += trials
     results = run_parallel(
         run_trial, specs, ab.workers, "ablation episodes", len(specs) * ab.episodes, done
     )
@@ -82,7 +76,7 @@ def main() -> None:
         else 0
     )
     table = {}
-    for name in variants:
+    for name in ab.variants:
         per_trial = {
             s.trial: r for s, r in zip(specs, results, strict=True) if Path(s.out).name == name
         }

@@ -15,7 +15,6 @@ from homing.experiment.inputs import load_inputs, stage_parser
 from homing.experiment.parallel import run_parallel
 from homing.experiment.train import CHECKPOINT, trial_dir, write_tsv
 from homing.params import validate
-from homing.sim.config import Pose2D
 
 
 @exit_on_error
@@ -31,8 +30,7 @@ def main() -> None:
     train = validate(TrainParams, inputs.params.get("train"), "train")
     p = validate(ev.EvaluateParams, inputs.params.get("evaluate"), "evaluate")
     variant = named_variant(inputs.params, train.config)
-    views_meta = {"views": inputs.views}
-    views = [Pose2D(x=v["x"], y=v["y"], yaw_deg=v["yaw_deg"]) for v in views_meta["views"]]
+    views = inputs.view_poses
     checkpoints = [trial_dir(args.train, k) / CHECKPOINT for k in range(len(train.seeds))]
     missing = [str(c) for c in checkpoints if not c.exists()]
     if missing:

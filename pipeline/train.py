@@ -9,10 +9,9 @@ from homing.errors import exit_on_error
 from homing.experiment import summary
 from homing.experiment.config import TrainParams, as_dict, named_variant
 from homing.experiment.inputs import load_inputs, stage_parser
-from homing.experiment.train import TrialSpec, prepare_run_dir, run_trials, write_tsv
+from homing.experiment.train import prepare_run_dir, run_trials, trial_specs, write_tsv
 from homing.params import validate
 from homing.records.meta import params_hash
-from homing.sim.config import Pose2D
 from homing.sim.planner import shortest_path
 
 
@@ -26,43 +25,25 @@ def main() -> None:
 
     # Validate everything before touching any output.
     inputs = load_inputs(args)
-    world, features, thresholds = inputs.world, inputs.features, inputs.thresholds
     train = validate(TrainParams, inputs.params.get("train"), "train")
-    variant = named_variant(inputs.params, train.config)
-    views_meta = {"views": inputs.views}
-
-    recorded = {
-        "world": world.model_dump(),
-        "features": features.model_dump(),
-        "variant": as_dict(variant),
-        "train": train.model_dump(),
-        "thresholds": thresholds,
-        "stored_views": views_meta["views"],
-    }
-    resumed = prepare_run_dir(args.out, params_hash(recorded))
-    if resumed:
+    variant = as_dict(named_variant(inputs.params, train.config))
+    recorded = inputs.recorded(variant, train=train.model_dump())
+    if prepare_run_dir(args.out, params_hash(recorded)):
         print(f"train: resuming the run in {args.out}")
-    specs = [
-        TrialSpec(
-            trial=k,
-            seed=seed,
-            episodes=train.episodes,
-            out=str(args.out),
-            world=world.model_dump(),
-            variant=as_dict(variant),
-            features=features.model_dump(),
-            thresholds=thresholds,
-            snapshots=str(args.snapshots),
-            params=recorded,
-            log=train.log.model_dump(),
-            max_episode_steps=train.max_episode_steps,
-        )
-        for k, seed in enumerate(train.seeds)
-    ]
+    specs = trial_specs(
+        inputs,
+        variant,
+        train.seeds,
+        train.episodes,
+        args.out,
+        recorded,
+        log=train.log.model_dump(),
+        max_episode_steps=train.max_episode_steps,
+    )
     per_trial = run_trials(specs, train.workers, desc=f"train[{train.config}]")
 
-    views = [Pose2D(x=v["x"], y=v["y"], yaw_deg=v["yaw_deg"]) for v in views_meta["views"]]
-    best = shortest_path(world, (world.start.x, world.start.y, world.start.yaw), views)
+    world = inputs.world
+    best = shortest_path(world, (world.start.x, world.start.y, world.start.yaw), inputs.view_poses)
     result = summary.run_summary(per_trial, best.steps)
     result["config"] = train.config
     args.metrics.parent.mkdir(parents=True, exist_ok=True)

@@ -115,3 +115,15 @@ def test_log_potential_hand_computed():
     assert p.delta_jdm == pytest.approx(-2 * np.log(2.0))
     p = r.step(np.array([0.002, 0.2]), terminated=True)  # Φ(home) = 0
     assert p.delta_jdm == pytest.approx(2 * np.log(2.0)) and p.total == pytest.approx(2 * np.log(2))
+
+
+def test_stall_cost_only_when_the_view_did_not_change():
+    cfg = RewardConfig(shaping=False, stall_cost=-1.0, stall_tolerance=1e-3)
+    r = HomingReward(cfg)
+    r.reset(np.array([0.30, 0.40, 0.50]))
+    assert r.step(np.array([0.30, 0.40, 0.5004]), False).cost == -2.0  # blocked: same view
+    assert r.step(np.array([0.30, 0.41, 0.5004]), False).cost == -1.0  # moved
+    assert r.step(np.array([0.30, 0.41, 0.5004]), True).cost == 0.0  # home: no stall cost
+    plain = HomingReward(RewardConfig(shaping=False))
+    plain.reset(np.array([0.3, 0.4, 0.5]))
+    assert plain.step(np.array([0.3, 0.4, 0.5]), False).cost == -1.0  # the paper: no such cost

@@ -68,6 +68,8 @@ def make_reward(v: Variant, psi_prime: float) -> HomingReward:
             potential_gamma=r.potential_gamma,
             potential_clip=math.inf if r.potential_clip is None else r.potential_clip,
             potential_log=r.potential_log,
+            stall_cost=r.stall_cost,
+            stall_tolerance=r.stall_tolerance,
         )
     )
 

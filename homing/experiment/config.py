@@ -69,6 +69,9 @@ class RewardParams(Strict):
     potential_clip: Annotated[float, Field(gt=0)] | None = None
     """Φ is flat beyond this JDM-bar; None: no clip."""
     potential_log: bool = False
+    stall_cost: float = 0.0
+    """Ours: extra cost of a step whose view did not change (a blocked move); 0 = the paper."""
+    stall_tolerance: Annotated[float, Field(gt=0)] = 1e-3
     psi_prime_scale: Annotated[float, Field(gt=0)] = 1.0
     """ψ′ used = this × the calibrated ψ′ (the paper variant rescales by its own ratio)."""
 
@@ -168,6 +171,19 @@ class AblationParams(Strict):
     """Episodes averaged at the start and end of each trial."""
     variants: dict[str, dict[str, Any] | None]
     log: LogParams = LogParams()
+
+
+def same_schedules(v: Variant, episodes: int, reference: int) -> Variant:
+    """``v`` for a run of ``episodes`` with the ε and Boyan α schedules of a ``reference``-episode
+    run, in absolute episodes: the fractions are rescaled (ε decay capped at the whole run)."""
+    scale = reference / episodes
+    agent = v.agent.model_copy(
+        update={
+            "epsilon_decay_fraction": min(1.0, v.agent.epsilon_decay_fraction * scale),
+            "n0": v.agent.n0 * scale,
+        }
+    )
+    return v.model_copy(update={"agent": agent})
 
 
 def describe(spec: dict | None) -> str:

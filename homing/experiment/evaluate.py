@@ -81,11 +81,7 @@ def start_poses(world, views, p: EvaluateParams) -> list[Start]:
         return sample(None) if cell is not None else (world.start.x, world.start.y, world.start.yaw)
 
     def in_view(pose) -> bool:
-        bearing = math.atan2(world.home.y - pose[1], world.home.x - pose[0]) - pose[2]
-        return (
-            abs((bearing + math.pi) % (2 * math.pi) - math.pi)
-            <= math.radians(world.camera.hfov_deg) / 2
-        )
+        return world.home_in_view(*pose)
 
     s = world.start
     out = [Start("training", (s.x, s.y, s.yaw))]
@@ -162,7 +158,7 @@ def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
     load_checkpoint(Path(spec.checkpoint), agent, vision)  # θ, centring and σ as trained
     # The paper's final policy: ε-greedy + Gibbs at the ε of the last training episode.
     cfg = agent.config
-    final_epsilon = _last_epsilon(agent)
+    final_epsilon = agent.epsilon_at(agent.config.final_episode)  # the last trained
     rng = np.random.default_rng([p.seed, spec.trial])
     tol = math.radians(p.success_heading_deg)
     rows = []
@@ -230,21 +226,6 @@ def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
     return rows
 
 
-def _last_epsilon(agent) -> float:
-    """ε of the last training episode (the agent's counter has moved past it)."""
-    from homing.learner import epsilon_at
-
-    c = agent.config
-    return epsilon_at(
-        c.final_episode,
-        c.epsilon0,
-        c.epsilon_min,
-        c.final_episode,
-        c.epsilon_decay_fraction,
-        c.epsilon_schedule,
-    )
-
-
 def summarise(rows: list[dict]) -> dict:
     """Per policy: success rates (overall, by start kind), false terminations, steps, SPL."""
     out: dict = {}
@@ -254,6 +235,7 @@ def summarise(rows: list[dict]) -> dict:
         shortest = np.array([r["shortest_m"] for r in rs], dtype=float)
         taken = np.array([r["path_m"] for r in rs], dtype=float)
         ok = success.astype(bool)
+        planned = ok & np.isfinite(shortest)  # a start the planner found no path from has no ratio
         by_kind = {}
         for kind in ("training", "random", "abduction"):
             sel = [r for r in rs if r["kind"] == kind]
@@ -275,8 +257,8 @@ def summarise(rows: list[dict]) -> dict:
             "mean_steps_success": float(np.mean([r["steps"] for r in rs if r["success"]]))
             if ok.any()
             else None,
-            "mean_path_ratio_success": float(np.mean(taken[ok] / shortest[ok]))
-            if ok.any()
+            "mean_path_ratio_success": float(np.mean(taken[planned] / shortest[planned]))
+            if planned.any()
             else None,
             "spl": spl(success, shortest, taken),
         }

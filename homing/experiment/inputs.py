@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from homing.experiment.build import load_thresholds
 from homing.experiment.calibrate import FeaturesConfig
 from homing.params import read_params, validate
-from homing.sim.config import WorldConfig
+from homing.sim.config import Pose2D, WorldConfig
 from homing.sim.snapshots import load as load_snapshots
 
 
@@ -30,6 +31,22 @@ class Inputs:
     thresholds: dict
     views: list[dict]
     """The stored views' poses (stored_views.json)."""
+    snapshots: Path
+
+    @property
+    def view_poses(self) -> list[Pose2D]:
+        return [Pose2D(x=v["x"], y=v["y"], yaw_deg=v["yaw_deg"]) for v in self.views]
+
+    def recorded(self, variant: dict, **sections: Any) -> dict:
+        """What a run's results depend on: its fingerprint and the logs' params record."""
+        return {
+            "world": self.world.model_dump(),
+            "features": self.features.model_dump(),
+            "variant": variant,
+            **sections,
+            "thresholds": self.thresholds,
+            "stored_views": self.views,
+        }
 
 
 def load_inputs(args: argparse.Namespace) -> Inputs:
@@ -39,4 +56,4 @@ def load_inputs(args: argparse.Namespace) -> Inputs:
     features = validate(FeaturesConfig, params.get("features"), "features")
     thresholds = load_thresholds(args.thresholds)
     _, meta = load_snapshots(args.snapshots)
-    return Inputs(params, world, features, thresholds, meta["views"])
+    return Inputs(params, world, features, thresholds, meta["views"], args.snapshots)

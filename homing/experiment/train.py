@@ -46,6 +46,28 @@ class TrialSpec:
     max_episode_steps: int | None = None
 
 
+def trial_specs(
+    inputs, variant: dict, seeds: list[int], episodes: int, out: Path, recorded: dict, **kw: Any
+) -> list[TrialSpec]:
+    """One TrialSpec per seed, sharing the stage's inputs (``kw``: log, max_episode_steps)."""
+    return [
+        TrialSpec(
+            trial=k,
+            seed=seed,
+            episodes=episodes,
+            out=str(out),
+            world=inputs.world.model_dump(),
+            variant=variant,
+            features=inputs.features.model_dump(),
+            thresholds=inputs.thresholds,
+            snapshots=str(inputs.snapshots),
+            params=recorded,
+            **kw,
+        )
+        for k, seed in enumerate(seeds)
+    ]
+
+
 def trial_dir(out: str | Path, trial: int) -> Path:
     return Path(out) / "trials" / f"trial_{trial:02d}"
 
@@ -83,6 +105,14 @@ def save_checkpoint(path: Path, agent, vision, rows: list[dict], next_episode: i
             np.savez(f, **state)
 
     _atomic_write(path, write)
+
+
+def episodes_done(path: Path) -> int:
+    """Episodes a checkpoint holds (0 if there is none): where a resumed trial starts."""
+    if not path.exists():
+        return 0
+    with np.load(path) as data:
+        return int(data["next_episode"])
 
 
 def load_checkpoint(path: Path, agent, vision) -> tuple[list[dict], int]:
@@ -217,11 +247,6 @@ def prepare_run_dir(out: Path, fingerprint: str) -> bool:
 def run_trials(specs: list[TrialSpec], workers: int, desc: str = "train") -> dict[int, list[dict]]:
     """Run trials in ``workers`` processes (in this process if 1), with progress bars."""
     total = sum(s.episodes for s in specs)
-    done = 0
-    for s in specs:
-        ckpt = trial_dir(s.out, s.trial) / CHECKPOINT
-        if ckpt.exists():
-            with np.load(ckpt) as data:
-                done += int(data["next_episode"])
+    done = sum(episodes_done(trial_dir(s.out, s.trial) / CHECKPOINT) for s in specs)
     results = run_parallel(run_trial, specs, workers, desc, total, done)
     return {s.trial: r for s, r in zip(specs, results, strict=True)}

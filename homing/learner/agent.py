@@ -134,9 +134,13 @@ class SarsaLambda:
     @property
     def epsilon(self) -> float:
         """ε for the current episode."""
+        return self.epsilon_at(self.episode)
+
+    def epsilon_at(self, episode: int) -> float:
+        """ε of the schedule at ``episode`` (e.g. the last trained one, for the final policy)."""
         c = self.config
         return epsilon_at(
-            self.episode,
+            episode,
             c.epsilon0,
             c.epsilon_min,
             c.final_episode,

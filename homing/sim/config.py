@@ -214,6 +214,12 @@ class WorldConfig(Strict):
             ("tv", o.tv.x, o.tv.y, o.tv.radius),
         ]
 
+    def home_in_view(self, x: float, y: float, yaw: float) -> bool:
+        """Whether the home point is inside the camera's horizontal field of view at the pose."""
+        bearing = math.atan2(self.home.y - y, self.home.x - x) - yaw
+        bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
+        return abs(bearing) <= math.radians(self.camera.hfov_deg) / 2
+
     def pose_problem(self, x: float, y: float) -> str | None:
         """Why the robot cannot stand at (x, y), or None if it can."""
         r = self.robot.diameter / 2

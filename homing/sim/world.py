@@ -6,8 +6,6 @@ camera image out.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import sapien
 
@@ -68,6 +66,4 @@ class World:
 
     def home_in_view(self, x: float, y: float, yaw: float) -> bool:
         """Whether the home point lies inside the camera's horizontal field of view."""
-        bearing = math.atan2(self.cfg.home.y - y, self.cfg.home.x - x) - yaw
-        bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
-        return abs(bearing) <= math.radians(self.cfg.camera.hfov_deg) / 2
+        return self.cfg.home_in_view(x, y, yaw)

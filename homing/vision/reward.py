@@ -43,6 +43,13 @@ class RewardConfig:
     (no ψ' gate; a clip at ψ' makes Φ flat beyond it instead). With potential_gamma = the
     learner's γ it leaves the optimal policy unchanged. The position and punishment parts are
     unchanged (set position_weight = 0 and punishment = 0 for pure potential shaping)."""
+    stall_cost: float = 0.0
+    """Not in the paper. Added to the step cost when the view did not change (every
+    |JDM-bar_t(j) − JDM-bar_{t−1}(j)| below ``stall_tolerance``): the move was blocked, the robot
+    pressed against a wall. Seen from the images alone; 0 = the paper (no such cost)."""
+    stall_tolerance: float = 1e-3
+    """Largest change of JDM-bar between two views that still counts as 'the view did not
+    change' (measured: blocked moves change it by < 1e-4 at the median, real moves by > 1.6e-3)."""
     potential_gamma: float = 1.0
     """γ in F = γ Φ(s') − Φ(s); use the learner's γ for policy invariance."""
     potential_clip: float = math.inf
@@ -90,6 +97,9 @@ class HomingReward:
         c = self.config
         cur = np.asarray(jdm_bar_t, dtype=np.float64)
         cost = c.home_cost if terminated else c.step_cost
+        if c.stall_cost and not terminated:
+            if np.max(np.abs(cur - self._prev_jdm_bar)) < c.stall_tolerance:
+                cost += c.stall_cost
         delta = position = punishment = 0.0
         gated = self._prev_jdm_bar.min() < c.psi_prime and cur.min() < c.psi_prime
         if c.shaping and c.potential:
