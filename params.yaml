@@ -138,7 +138,7 @@ evaluate:                          # ours: the paper reports no evaluation proto
 
 ablation:                          # ours, the paper, and ours with one change off (smaller budget)
   seeds: [100, 101]                # 2 trials per variant
-  episodes: 100                    # schedules as in train, in absolute episodes (epsilon_min by 90)
+  episodes: 60                     # schedules as in train, in absolute episodes (epsilon 0.11 at 60)
   max_episode_steps: 300
   workers: 2
   window: 10                       # episodes averaged at the start and end of each trial
