@@ -37,8 +37,8 @@ world:
     mount_forward: 0.02
   actions:                         # section IV-D: fixed pairs of low wheel speeds (values ours)
     wheel_speeds:                  # [left, right] in rad/s
-      Left_Forward: [0.369, 4.0]  # turns 15.0 deg: a divisor of the 30 deg between stored
-      Right_Forward: [4.0, 0.369] #   views, so all their headings lie on the start's lattice
+      Left_Forward: [1.0, 4.0]     # turns 12.4 deg while moving 9.4 mm
+      Right_Forward: [4.0, 1.0]
       Go_Forward: [4.0, 4.0]
     control_period: 0.5            # ours: seconds each action is held
     physics_timestep: 0.02         # ours: PhysX step, 25 per control period
@@ -99,8 +99,8 @@ reward:                            # eq. 11-12, section IV-L
   delta_weight: 100.0              # ours: Phi = -100 * min_j JDM-bar
   position_weight: 0.0             # ours: no 1/JDM position signal (it rewards loitering)
   punishment: 0.0                  # ours (section IV-L: a "severe punishment", value not given)
-  stall_cost: -1.0                 # ours: extra cost of a step whose view did not change (a
-  stall_tolerance: 0.001           #   blocked move); tolerance on the change of JDM-bar
+  stall_cost: 0.0                  # ours, tried: extra cost of a step whose view did not change
+  stall_tolerance: 0.001           #   (a blocked move); off: no better over seeds (docs/experiments.md)
   step_cost: -1.0                  # section IV-F
   home_cost: 0.0                   # section IV-F: the cost is for steps "without reaching home"
   psi_prime_scale: 1.0             # psi' = this x the calibrated psi'
@@ -111,8 +111,7 @@ termination:
 paper:                             # the paper exactly as written (overrides of the three above)
   agent: {gamma: 1.0, lambda: 0.8, alpha0: 0.0001, temperature: 1.0, traces: accumulating,
           update: paper, theta_init: 1.0, centring: false, pessimistic_init: false}
-  reward: {shaping: true, potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0,
-           stall_cost: 0.0}
+  reward: {shaping: true, potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0}
   termination: {rule: min_channel_view, psi_prime_from_psi: 1.1764706}  # psi'/psi = 2/1.7 as in section V-A
 
 train:                             # section V: 8 trials x 500 episodes from the training start
@@ -137,8 +136,8 @@ evaluate:                          # ours: the paper reports no evaluation proto
   policies: [greedy, final]
 
 ablation:                          # ours, the paper, and ours with one change off (smaller budget)
-  seeds: [100, 101]                # 2 trials per variant
-  episodes: 60                     # schedules as in train, in absolute episodes (epsilon 0.11 at 60)
+  seeds: [100, 101, 102]           # 3 trials per variant
+  episodes: 40                     # schedules as in train, in absolute episodes (epsilon 0.18 at 40)
   max_episode_steps: 300
   workers: 2
   window: 10                       # episodes averaged at the start and end of each trial
@@ -153,7 +152,7 @@ ablation:                          # ours, the paper, and ours with one change o
     gamma_1: {agent: {gamma: 1.0}}
     lambda_0.8: {agent: {lambda: 0.8}}
     paper_termination: {termination: {rule: min_channel_view}}
-    no_stall_cost: {reward: {stall_cost: 0.0}}
+    with_stall_cost: {reward: {stall_cost: -1.0}}              # a change tried and not kept
   log: {jpeg_quality: 75, phi_dtype: float16}
 
 analyze:

@@ -92,6 +92,7 @@ def main() -> None:
             "converged_trials": sum(t["converged"] for t in trials.values()),
             "last_mean_steps": sum(t["last_mean_steps"] for t in trials.values()) / len(trials),
             "home_rate_last": sum(t["home_rate_last"] for t in trials.values()) / len(trials),
+            "arrivals": int(sum(r["reached_home"] for rows in per_trial.values() for r in rows)),
         }
     result = {
         "settings": {

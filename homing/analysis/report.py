@@ -115,7 +115,9 @@ def ablation_intro(ablation: dict) -> str:
     return (
         f"Each variant: {len(s['seeds'])} trials × {s['episodes']} episodes, at most {s['max_episode_steps']} "
         f"steps per episode (fewer than the full run, to keep `dvc repro` short); means over the last "
-        f"{s['window']} episodes."
+        f"{s['window']} episodes. ε and α follow the train stage's schedules in absolute episodes "
+        f"(ε 0.5 falling to 0.05 by episode 90, α halved by episode 30), so a variant's first episodes "
+        f"are those of the full run; arrivals count the episodes of all its trials that reached home."
     )
 
 
@@ -123,14 +125,15 @@ def ablation_markdown(ablation: dict, figure: str) -> str:
     """``data/ablation.md``: the ablation table and its figure."""
     lines = ["# Ablation", "", ablation_intro(ablation), "", f"![ablation]({figure})", ""]
     lines += [
-        "| variant | what differs from ours | trials converged | last mean steps | home rate, last | effect on last mean steps |",
-        "|---|---|---|---|---|---|",
+        "| variant | what differs from ours | trials converged | arrivals | last mean steps | home rate, last | effect on last mean steps |",
+        "|---|---|---|---|---|---|---|",
     ]
     ours = ablation["variants"].get("ours", {}).get("last_mean_steps")
     for name, v in ablation["variants"].items():
         effect = "–" if ours is None or name == "ours" else f"{v['last_mean_steps'] - ours:+.0f}"
         lines.append(
-            f"| {name} | {v['description']} | {v['converged_trials']}/{v['n_trials']} | {v['last_mean_steps']:.0f} | "
+            f"| {name} | {v['description']} | {v['converged_trials']}/{v['n_trials']} | {v.get('arrivals', '–')} | "
+            f"{v['last_mean_steps']:.0f} | "
             f"{_pct(v['home_rate_last'])} | {effect} |"
         )
     return "\n".join(lines) + "\n"
