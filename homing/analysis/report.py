@@ -9,6 +9,10 @@ def _pct(x: float | None) -> str:
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.0f}%"
 
 
+def _yes(ok: bool) -> str:
+    return "yes" if ok else "**no**"
+
+
 def _num(x: float | None, fmt: str = ".0f") -> str:
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
@@ -53,6 +57,19 @@ def render(train: dict, evaluate: dict, thresholds: dict, sigma: dict, meta: dic
         f"final {f.get('false_terminations', '–')}, greedy {g.get('false_terminations', '–')} |",
         f"| σ settles after about 10 episodes (section IV-K) | mean σ changed by {sigma['late_change']:.1%} "
         f"between episode 10 and the last episode (by {sigma['early_change']:.0%} over the first 10) |",
+        "",
+        "## The project's targets",
+        "",
+        "| target | measured | met |",
+        "|---|---|---|",
+        f"| every trial converges | {train['converged_trials']}/{n} | {_yes(train['converged_trials'] == n)} |",
+        f"| the final policy reaches home from the training start in at least 7 of 8 trials | "
+        f"{f.get('training_start_successes', '–')}/{n} (greedy {g.get('training_start_successes', '–')}/{n}) | "
+        f"{_yes(f.get('training_start_successes', 0) >= math.ceil(7 * n / 8))} |",
+        f"| last {w} episodes at most 2× the shortest path | {last / sp:.2f}× | {_yes(last / sp <= 2)} |",
+        "",
+        "Where a target is missed: what was tried, run by run, is in "
+        "[docs/experiments.md](../docs/experiments.md).",
         "",
         "## Thresholds (stage `calibrate`)",
         "",
