@@ -170,8 +170,7 @@ def main() -> None:
 
         t0 = time.perf_counter()
         ep = read_episode(path, jpeg=True)
-        rec = replay(ep, save=d / "default.rrd")
-        rec.flush()
+        replay(ep, save=d / "default.rrd")  # returns the recording already flushed
         replay_s = time.perf_counter() - t0
         rrd = (d / "default.rrd").stat().st_size
         print(
