@@ -37,13 +37,7 @@ stages:
     cmd: python pipeline/train.py
     deps:
       - pipeline/train.py
-      - homing/experiment/inputs.py
-      - homing/experiment/train.py
-      - homing/experiment/build.py
-      - homing/experiment/config.py
-      - homing/experiment/task.py
-      - homing/experiment/parallel.py
-      - homing/experiment/summary.py
+      - homing/experiment
       - homing/sim
       - homing/vision
       - homing/learner
@@ -74,13 +68,7 @@ stages:
     cmd: python pipeline/evaluate.py
     deps:
       - pipeline/evaluate.py
-      - homing/experiment/inputs.py
-      - homing/experiment/parallel.py
-      - homing/experiment/train.py
-      - homing/experiment/evaluate.py
-      - homing/experiment/build.py
-      - homing/experiment/config.py
-      - homing/experiment/task.py
+      - homing/experiment
       - homing/sim
       - homing/vision
       - homing/learner
@@ -108,15 +96,9 @@ stages:
     cmd: python pipeline/ablation.py
     deps:
       - pipeline/ablation.py
-      - homing/experiment/inputs.py
+      - homing/experiment
       - homing/analysis/figures.py
       - homing/analysis/report.py
-      - homing/experiment/train.py
-      - homing/experiment/build.py
-      - homing/experiment/config.py
-      - homing/experiment/task.py
-      - homing/experiment/parallel.py
-      - homing/experiment/summary.py
       - homing/sim
       - homing/vision
       - homing/learner
@@ -150,6 +132,7 @@ stages:
     deps:
       - pipeline/analyze.py
       - homing/analysis
+      - homing/experiment
       - data/snapshots
       - data/calibration
       - data/train

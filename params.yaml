@@ -45,11 +45,13 @@ world:
   home: {x: 0.85, y: 0.72, yaw_deg: 45.0}       # ours: the home point the stored views face
   start: {x: 0.20, y: 0.25, yaw_deg: -135.0}    # ours: training start, home not in view (section V)
   max_episode_steps: 1000          # ours: step limit that truncates an episode
+  contact_friction: 0.3            # ours (PhysX's default): robot against walls and objects;
+                                   #   0 frees turns pressed into a corner but learned worse
 
 snapshots:                         # section IV-B: m stored views, same distance, different angles
-  m: 3                             # section V: m = 3
-  distance: 0.12                   # ours: distance from the home point
-  angles_deg: [-30.0, 0.0, 30.0]   # ours: around the home heading, each view facing home
+  m: 5                             # ours (section V: m = 3, "normally m >= 3"); the paper's three
+  distance: 0.12                   #   are views 0, 2, 4 (paper.termination.views). ours: distance
+  angles_deg: [-30.0, -15.0, 0.0, 15.0, 30.0]   # ours: around the home heading, each facing home
 
 features:                          # section IV-C, IV-K: histograms and the RBF layer
   bin_size: 3                      # section V-A: b = 3 -> |B| = 86 bins, n = 3 * 86 * 3 = 774
@@ -69,6 +71,7 @@ calibrate:                         # ours: how psi and psi' are measured (the pa
   near_heading_deg: 30.0           #   stored view must never terminate
   psi_margin: 0.8                  # psi = margin * lowest statistic over the far poses
   monotone_tolerance: 0.002        # psi': JDM-bar may dip this much and still count as rising
+  view_subsets: [[0, 2, 4]]        # stored-view subsets calibrated on their own: the paper's m = 3
 
 # ---- the learner: our configuration (the default run); `paper` below is the paper as written.
 # Values marked "ours" differ from or add to the paper; README, "Ours against the paper", says why.
@@ -99,20 +102,23 @@ reward:                            # eq. 11-12, section IV-L
   delta_weight: 100.0              # ours: Phi = -100 * min_j JDM-bar
   position_weight: 0.0             # ours: no 1/JDM position signal (it rewards loitering)
   punishment: 0.0                  # ours (section IV-L: a "severe punishment", value not given)
-  stall_cost: 0.0                  # ours, tried: extra cost of a step whose view did not change
-  stall_tolerance: 0.001           #   (a blocked move); off: no better over seeds (docs/experiments.md)
+  stall_cost: -1.0                 # ours: extra cost of a step whose view did not change (a blocked
+  stall_tolerance: 0.001           #   move: every JDM-bar moved by less than this)
   step_cost: -1.0                  # section IV-F
   home_cost: 0.0                   # section IV-F: the cost is for steps "without reaching home"
   psi_prime_scale: 1.0             # psi' = this x the calibrated psi'
 
 termination:
   rule: min_view_mean              # ours: Fig. 3's min_j JDM-bar (paper section IV-E: min over c, j)
+  views: null                      # ours: all m = 5 stored views (a list of indices: a subset)
 
 paper:                             # the paper exactly as written (overrides of the three above)
   agent: {gamma: 1.0, lambda: 0.8, alpha0: 0.0001, temperature: 1.0, traces: accumulating,
           update: paper, theta_init: 1.0, centring: false, pessimistic_init: false}
-  reward: {shaping: true, potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0}
-  termination: {rule: min_channel_view, psi_prime_from_psi: 1.1764706}  # psi'/psi = 2/1.7 as in section V-A
+  reward: {shaping: true, potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0,
+           stall_cost: 0.0}
+  termination: {rule: min_channel_view, psi_prime_from_psi: 1.1764706,  # psi'/psi = 2/1.7 as in section V-A
+                views: [0, 2, 4]}  # m = 3 (section V): the views at -30, 0 and 30 degrees
 
 train:                             # section V: 8 trials x 500 episodes from the training start
   config: ours                     # ours | paper
@@ -152,7 +158,8 @@ ablation:                          # ours, the paper, and ours with one change o
     gamma_1: {agent: {gamma: 1.0}}
     lambda_0.8: {agent: {lambda: 0.8}}
     paper_termination: {termination: {rule: min_channel_view}}
-    with_stall_cost: {reward: {stall_cost: -1.0}}              # a change tried and not kept
+    m_3: {termination: {views: [0, 2, 4]}}                     # the paper's three stored views
+    no_stall_cost: {reward: {stall_cost: 0.0}}
   log: {jpeg_quality: 75, phi_dtype: float16}
 
 analyze:

@@ -1,4 +1,4 @@
-"""Stage `ablation`: ours, the paper as written, and ours with each change switched off."""
+"""Stage `ablation`: ours, the paper as written, and ours with one change each (params)."""
 
 from __future__ import annotations
 

@@ -13,7 +13,7 @@ from homing.errors import exit_on_error
 from homing.experiment import calibrate as cal
 from homing.params import load_section
 from homing.sim import snapshots
-from homing.sim.config import Pose2D, WorldConfig
+from homing.sim.config import WorldConfig
 from homing.sim.scene import layout
 from homing.sim.world import World
 from homing.vision import HistogramBinner
@@ -31,7 +31,7 @@ def main() -> None:
     cfg = load_section(cal.CalibrateConfig, "calibrate", args.params)
     bin_size = load_section(cal.FeaturesConfig, "features", args.params).bin_size
     images, meta = snapshots.load(args.snapshots)
-    views = [Pose2D(x=v["x"], y=v["y"], yaw_deg=v["yaw_deg"]) for v in meta["views"]]
+    views = snapshots.view_poses(meta["views"])
 
     world = World(world_cfg)
     binner = HistogramBinner(bin_size, images[0].shape)
@@ -45,6 +45,19 @@ def main() -> None:
     thresholds = cal.choose_thresholds(
         grid, local, rays, ray_poses.shape[:2], distances, views, cfg
     )
+    thresholds["subsets"] = {
+        cal.subset_key(sub): cal.choose_thresholds(
+            grid.of_views(sub),
+            local.of_views(sub),
+            rays.of_views(sub),
+            ray_poses.shape[:2],
+            distances,
+            [views[j] for j in sub],
+            cfg,
+            rays_of=sub,
+        )
+        for sub in cal.checked_subsets(cfg.view_subsets, len(views))
+    }
 
     args.out.mkdir(parents=True, exist_ok=True)
     arrays = {

@@ -26,11 +26,11 @@ def main() -> None:
     args = parser.parse_args()
 
     inputs = load_inputs(args)
-    world, features, thresholds = inputs.world, inputs.features, inputs.thresholds
+    world = inputs.world
     train = validate(TrainParams, inputs.params.get("train"), "train")
     p = validate(ev.EvaluateParams, inputs.params.get("evaluate"), "evaluate")
     variant = named_variant(inputs.params, train.config)
-    views = inputs.view_poses
+    views = inputs.view_poses(variant)
     checkpoints = [trial_dir(args.train, k) / CHECKPOINT for k in range(len(train.seeds))]
     missing = [str(c) for c in checkpoints if not c.exists()]
     if missing:
@@ -44,21 +44,15 @@ def main() -> None:
     ):
         steps, metres = ev.plan_length(world, s.displaced_to or s.pose, views, p)
         starts.append((s.kind, s.pose, s.displaced_to, s.home_in_view, steps, metres))
+    recorded = {"evaluate": p.model_dump(), "train": train.model_dump()}
     specs = [
         ev.EvalSpec(
             trial=k,
             checkpoint=str(c),
-            out=str(args.out),
-            world=world.model_dump(),
-            variant=as_dict(variant),
-            features=features.model_dump(),
-            thresholds=thresholds,
-            snapshots=str(args.snapshots),
             evaluate=p.model_dump(),
             starts=starts,
-            params={"evaluate": p.model_dump(), "train": train.model_dump()},
-            log=train.log.model_dump(),
             episodes_trained=train.episodes,
+            **inputs.run_fields(as_dict(variant), args.out, recorded, train.log.model_dump()),
         )
         for k, c in enumerate(checkpoints)
     ]

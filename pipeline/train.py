@@ -26,7 +26,8 @@ def main() -> None:
     # Validate everything before touching any output.
     inputs = load_inputs(args)
     train = validate(TrainParams, inputs.params.get("train"), "train")
-    variant = as_dict(named_variant(inputs.params, train.config))
+    chosen = named_variant(inputs.params, train.config)
+    variant = as_dict(chosen)
     recorded = inputs.recorded(variant, train=train.model_dump())
     if prepare_run_dir(args.out, params_hash(recorded)):
         print(f"train: resuming the run in {args.out}")
@@ -43,7 +44,9 @@ def main() -> None:
     per_trial = run_trials(specs, train.workers, desc=f"train[{train.config}]")
 
     world = inputs.world
-    best = shortest_path(world, (world.start.x, world.start.y, world.start.yaw), inputs.view_poses)
+    best = shortest_path(
+        world, (world.start.x, world.start.y, world.start.yaw), inputs.view_poses(chosen)
+    )
     result = summary.run_summary(per_trial, best.steps)
     result["config"] = train.config
     args.metrics.parent.mkdir(parents=True, exist_ok=True)

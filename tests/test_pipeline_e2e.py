@@ -62,10 +62,11 @@ def project(tmp_path_factory) -> Path:
 def test_every_stage_writes_outputs_that_make_sense(project):
     d = project / "data"
     views = json.loads((d / "snapshots/stored_views.json").read_text())["views"]
-    assert len(views) == 3
+    assert len(views) == 5
     th = json.loads((d / "calibration/thresholds.json").read_text())
-    psi = th["psi"]["min_view_mean"]
-    assert 0 < psi["psi"] < psi["far_min"] and psi["far_poses_terminating"] == 0
+    for calibrated in (th, th["subsets"]["0,2,4"]):  # all five views; the paper's three
+        psi = calibrated["psi"]["min_view_mean"]
+        assert 0 < psi["psi"] < psi["far_min"] and psi["far_poses_terminating"] == 0
     assert th["psi_prime"] > 0
     train = json.loads((d / "metrics/train.json").read_text())
     assert train["n_trials"] == 2 and train["shortest_path_steps"] > 0
@@ -74,7 +75,9 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     from homing.records import read_episode
 
     ep = read_episode(logs[0], images=True)
-    assert ep.images.shape[1:] == (48, 64, 3) and ep.phi.shape[1] == 774
+    assert ep.images.shape[1:] == (48, 64, 3) and ep.phi.shape[1] == 5 * 3 * 86
+    paper_log = next((d / "ablation/paper/logs").rglob("*.mcap"))
+    assert read_episode(paper_log).phi.shape[1] == 774  # m = 3: n = 774 as in section V-A
     assert 1 <= len(ep) <= 15
     evaluation = json.loads((d / "metrics/evaluate.json").read_text())
     for policy in ("greedy", "final"):

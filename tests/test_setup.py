@@ -12,6 +12,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import yaml
 
 from tests.conftest import ROOT
 
@@ -49,7 +50,8 @@ def test_dvc_repro_produces_the_stored_views(tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     out = tmp_path / "data" / "snapshots"
     meta = json.loads((out / "stored_views.json").read_text())
-    assert len(meta["views"]) == 3
+    params = yaml.safe_load((tmp_path / "params.yaml").read_text())["snapshots"]
+    assert len(meta["views"]) == params["m"] == len(params["angles_deg"])
     images = [cv2.imread(str(out / v["file"])) for v in meta["views"]]
     assert all(img.shape == (120, 160, 3) for img in images)
     assert np.abs(images[0].astype(int) - images[1].astype(int)).mean() > 10

@@ -92,3 +92,30 @@ def test_a_planned_shortest_path_replays_in_physx(env, world_cfg):
         _, _, _, _, info = env.step(a)
     assert np.allclose(info["pose"][:2], plan.path[-1][:2], atol=2e-3)
     assert info["pose"][2] == pytest.approx(plan.path[-1][2], abs=1e-2)
+
+
+@pytest.mark.parametrize("friction, free", [(0.0, True), (0.3, False)])
+def test_a_turn_pressed_into_a_corner_turns_only_without_contact_friction(
+    world_cfg, friction, free
+):
+    """World.contact_friction 0 (ours) lets the robot turn out of a corner it drives into;
+    with PhysX's default friction the same turns are pinned (the trap seen in training)."""
+    from homing.sim.world import World
+
+    world = World(world_cfg.model_copy(update={"contact_friction": friction}))
+    sx, sy = world_cfg.arena.size
+    radius = world_cfg.robot.diameter / 2
+    world.place(sx - radius - 0.015, sy - radius - 0.015, math.radians(45))  # facing the corner
+    for _ in range(6):  # drive into it
+        world.act(GO)
+    _, _, yaw0 = world.pose()
+    turns = 15
+    for _ in range(turns):
+        world.act(LEFT)
+    _, _, yaw = world.pose()
+    turned = math.degrees((yaw - yaw0) % (2 * math.pi))
+    expected = turns * math.degrees(expected_motion(world_cfg, LEFT)[1])
+    if free:
+        assert turned > 0.8 * expected
+    else:
+        assert turned < 0.5 * expected

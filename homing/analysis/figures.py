@@ -167,7 +167,7 @@ def ablation_bars(table: dict[str, dict], shortest: int, out: Path) -> None:
     ax2.invert_yaxis()
     ax2.set_xlim(0, 1)
     ax.legend(fontsize=8)
-    fig.suptitle("Ablation: ours, the paper, and ours with one change switched off")
+    fig.suptitle("Ablation: ours, the paper, and ours with one change each")
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from homing.errors import HomingError
-from homing.experiment.calibrate import FeaturesConfig
+from homing.experiment.calibrate import FeaturesConfig, subset_key
 from homing.experiment.config import Variant
 from homing.learner import SarsaConfig, SarsaLambda
 from homing.sim.config import Pose2D, WorldConfig
@@ -29,13 +29,35 @@ def load_thresholds(path: str | Path) -> dict:
 
 
 def thresholds_for(v: Variant, calibrated: dict) -> tuple[float, float]:
-    """(ψ, ψ′) of a variant: the calibrated ψ of its termination rule, and ψ′."""
+    """(ψ, ψ′) of a variant: the calibrated ψ of its termination rule and stored views, and ψ′."""
+    if v.termination.views is not None:
+        key = subset_key(v.termination.views)
+        subsets = calibrated.get("subsets", {})
+        if key not in subsets:
+            raise HomingError(
+                f"termination.views {v.termination.views}: no thresholds calibrated for these "
+                f"stored views; add {v.termination.views} to calibrate.view_subsets"
+            )
+        calibrated = subsets[key]
     psi = float(calibrated["psi"][v.termination.rule]["psi"])
     if v.termination.psi_prime_from_psi is not None:
         psi_prime = v.termination.psi_prime_from_psi * psi
     else:
         psi_prime = float(calibrated["psi_prime"]) * v.reward.psi_prime_scale
     return psi, psi_prime
+
+
+def used_views(v: Variant, images: list, views: list[Pose2D]) -> tuple[list, list[Pose2D]]:
+    """The stored views (images, poses) a variant compares with: ``termination.views``."""
+    chosen = v.termination.views
+    if chosen is None:
+        return images, views
+    if max(chosen) >= len(views):
+        raise HomingError(
+            f"termination.views {chosen}: there are only {len(views)} stored views "
+            f"(indices 0..{len(views) - 1}); change it or snapshots.m"
+        )
+    return [images[j] for j in chosen], [views[j] for j in chosen]
 
 
 def make_vision(
@@ -139,7 +161,7 @@ def build_experiment(
         w = w.model_copy(update={"max_episode_steps": max_episode_steps})
     v = Variant.model_validate(variant)
     images, meta = snaps.load(Path(snapshots))
-    views = [Pose2D(x=p["x"], y=p["y"], yaw_deg=p["yaw_deg"]) for p in meta["views"]]
+    images, views = used_views(v, images, snaps.view_poses(meta["views"]))
     psi, psi_prime = thresholds_for(v, thresholds)
     vision = make_vision(images, FeaturesConfig.model_validate(features), v, psi)
     agent = make_agent(v, vision.n_features, episodes, seed)

@@ -26,6 +26,7 @@ import numpy as np
 from pydantic import Field
 from tqdm import tqdm
 
+from homing.errors import ParamsError
 from homing.params import Strict
 from homing.sim.config import Pose2D
 from homing.sim.planner import clearance
@@ -52,6 +53,25 @@ class CalibrateConfig(Strict):
     near_heading_deg: Annotated[float, Field(gt=0)] = 30.0
     psi_margin: Annotated[float, Field(gt=0, le=1)] = 0.8
     monotone_tolerance: Annotated[float, Field(ge=0)] = 0.002
+    view_subsets: list[Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)]] = []
+    """Subsets of the stored views (indices) a configuration may use instead of all of them
+    (``termination.views``), each calibrated on its own: the paper's m = 3 inside our m = 5."""
+
+
+def checked_subsets(subsets: list[list[int]], m: int) -> list[list[int]]:
+    """``calibrate.view_subsets``, each checked against the m stored views there are."""
+    for k, sub in enumerate(subsets):
+        if max(sub) >= m or len(set(sub)) != len(sub):
+            raise ParamsError(
+                f"calibrate.view_subsets[{k}] = {sub}: needs distinct indices of the {m} "
+                f"stored views (0..{m - 1}); change it or snapshots.m"
+            )
+    return subsets
+
+
+def subset_key(views: list[int]) -> str:
+    """The key of a stored-view subset in thresholds.json's ``subsets``: '0,2,4'."""
+    return ",".join(str(j) for j in views)
 
 
 @dataclass
@@ -71,6 +91,10 @@ class Measured:
 
     def statistic(self, rule: str) -> np.ndarray:
         return getattr(self, rule)
+
+    def of_views(self, views: list[int]) -> Measured:
+        """The same poses measured against a subset of the stored views."""
+        return Measured(self.poses, self.jdm[:, views])
 
 
 def measure(
@@ -159,8 +183,12 @@ def choose_thresholds(
     distances: np.ndarray,
     views: list[Pose2D],
     cfg: CalibrateConfig,
+    rays_of: list[int] | None = None,
 ) -> dict:
-    """ψ per rule and ψ′, with the evidence for each (see the module docstring)."""
+    """ψ per rule and ψ′, with the evidence for each (see the module docstring).
+
+    ``rays_of``: for a subset of the stored views, the rays (of ``ray_shape``) backing away
+    from those views; the measures are then against the subset only."""
     everything = Measured(
         np.concatenate([grid.poses, local.poses]), np.concatenate([grid.jdm, local.jdm])
     )
@@ -182,6 +210,8 @@ def choose_thresholds(
             "implied_heading_deg": float(dyaw[fires].max()) if fires.any() else 0.0,
         }
     profile = rays.min_view_mean.reshape(ray_shape)  # (m, D)
+    if rays_of is not None:
+        profile = profile[rays_of]
     reach = [monotone_reach(p, cfg.monotone_tolerance) for p in profile]
     psi_prime = float(min(p[k] for p, k in zip(profile, reach, strict=True)))
     below = everything.min_view_mean < psi_prime

@@ -83,6 +83,10 @@ class TerminationParams(Strict):
     """'min_channel_view': section IV-E, min over c, j; 'min_view_mean': Fig. 3, min_j JDM-bar."""
     psi_prime_from_psi: float | None = None
     """If set, ψ′ = this × ψ instead of the calibrated ψ′ (the paper's ratio is 2 / 1.7)."""
+    views: Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)] | None = None
+    """The stored views (indices into data/snapshots) this configuration compares with, for
+    its features and its termination; None: all of them. A subset needs its own ψ and ψ′:
+    list it in calibrate.view_subsets."""
 
 
 class Variant(Strict):

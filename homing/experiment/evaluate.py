@@ -19,6 +19,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
+from homing.experiment.spec import RunSpec
 from homing.params import Strict
 
 POLICIES = ("greedy", "final")
@@ -113,52 +114,33 @@ def spl(success: np.ndarray, shortest: np.ndarray, taken: np.ndarray) -> float:
     return float(np.mean(success * ratio)) if len(success) else math.nan
 
 
-@dataclass(frozen=True)
-class EvalSpec:
-    """One trained trial's evaluation, as plain data."""
+@dataclass(frozen=True, kw_only=True)
+class EvalSpec(RunSpec):
+    """One trained trial's evaluation: <out>/logs/<policy>/trial_KK/episode_EEEE.mcap, where
+    the episode number is the start's index."""
 
-    trial: int
     checkpoint: str
-    out: str
-    """Logs go to <out>/logs/<policy>/trial_KK/episode_EEEE.mcap (episode = start index)."""
-    world: dict
-    variant: dict
-    features: dict
-    thresholds: dict
-    snapshots: str
     evaluate: dict
     starts: list
     """[(kind, pose, displaced_to, home_in_view, shortest_steps, shortest_m)]"""
-    params: dict
-    log: dict
     episodes_trained: int
 
 
 def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
     """Every policy × start of one trial; returns one row per episode."""
-    from homing.experiment.build import build_experiment, record_step
+    from homing.experiment.build import record_step
     from homing.experiment.train import load_checkpoint
     from homing.learner import action_probabilities, sample_action
     from homing.records import RunMeta, RunRecorder
     from homing.sim.planner import near_any
 
     p = EvaluateParams.model_validate(spec.evaluate)
-    x = build_experiment(
-        spec.world,
-        spec.variant,
-        spec.features,
-        spec.thresholds,
-        spec.snapshots,
-        spec.episodes_trained,
-        0,
-        p.max_episode_steps,
-        learn_sigma=False,
-    )
+    x = spec.experiment(spec.episodes_trained, 0, p.max_episode_steps, learn_sigma=False)
     views, vision, agent, env, arena = x.views, x.vision, x.agent, x.env, x.arena
     load_checkpoint(Path(spec.checkpoint), agent, vision)  # θ, centring and σ as trained
     # The paper's final policy: ε-greedy + Gibbs at the ε of the last training episode.
     cfg = agent.config
-    final_epsilon = agent.epsilon_at(agent.config.final_episode)  # the last trained
+    final_epsilon = agent.epsilon_at(cfg.final_episode - 1)  # the last trained episode
     rng = np.random.default_rng([p.seed, spec.trial])
     tol = math.radians(p.success_heading_deg)
     rows = []

@@ -9,9 +9,11 @@ from typing import Any
 
 from homing.experiment.build import load_thresholds
 from homing.experiment.calibrate import FeaturesConfig
+from homing.experiment.config import Variant
 from homing.params import read_params, validate
 from homing.sim.config import Pose2D, WorldConfig
 from homing.sim.snapshots import load as load_snapshots
+from homing.sim.snapshots import view_poses
 
 
 def stage_parser(description: str) -> argparse.ArgumentParser:
@@ -33,9 +35,27 @@ class Inputs:
     """The stored views' poses (stored_views.json)."""
     snapshots: Path
 
-    @property
-    def view_poses(self) -> list[Pose2D]:
-        return [Pose2D(x=v["x"], y=v["y"], yaw_deg=v["yaw_deg"]) for v in self.views]
+    def view_poses(self, variant: Variant) -> list[Pose2D]:
+        """The poses of the stored views the variant uses (``termination.views``)."""
+        views = view_poses(self.views)
+        return (
+            views
+            if variant.termination.views is None
+            else [views[j] for j in variant.termination.views]
+        )
+
+    def run_fields(self, variant: dict, out: Path, recorded: dict, log: dict) -> dict:
+        """The RunSpec fields (bar ``trial``) every trial or evaluation of a stage shares."""
+        return {
+            "out": str(out),
+            "world": self.world.model_dump(),
+            "variant": variant,
+            "features": self.features.model_dump(),
+            "thresholds": self.thresholds,
+            "snapshots": str(self.snapshots),
+            "params": recorded,
+            "log": log,
+        }
 
     def recorded(self, variant: dict, **sections: Any) -> dict:
         """What a run's results depend on: its fingerprint and the logs' params record."""

@@ -14,55 +14,49 @@ import math
 import os
 import shutil
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from homing.experiment.parallel import run_parallel
+from homing.experiment.spec import RunSpec
+
+if TYPE_CHECKING:
+    from homing.experiment.inputs import Inputs
 
 CHECKPOINT = "checkpoint.npz"
 EPISODES_TSV = "episodes.tsv"
 
 
-@dataclass(frozen=True)
-class TrialSpec:
-    """Everything one trial needs, as plain data (it crosses a process boundary)."""
+@dataclass(frozen=True, kw_only=True)
+class TrialSpec(RunSpec):
+    """One trial: logs/trial_KK/*.mcap and trials/trial_KK/{checkpoint.npz,episodes.tsv}."""
 
-    trial: int
     seed: int
     episodes: int
-    out: str
-    """Run directory: logs/trial_KK/*.mcap and trials/trial_KK/{checkpoint.npz,episodes.tsv}."""
-    world: dict
-    variant: dict
-    features: dict
-    thresholds: dict
-    snapshots: str
-    params: dict
-    """Recorded in every log's metadata."""
-    log: dict = field(default_factory=dict)
     max_episode_steps: int | None = None
 
 
 def trial_specs(
-    inputs, variant: dict, seeds: list[int], episodes: int, out: Path, recorded: dict, **kw: Any
+    inputs: Inputs,
+    variant: dict,
+    seeds: list[int],
+    episodes: int,
+    out: Path,
+    recorded: dict,
+    log: dict,
+    max_episode_steps: int,
 ) -> list[TrialSpec]:
-    """One TrialSpec per seed, sharing the stage's inputs (``kw``: log, max_episode_steps)."""
+    """One TrialSpec per seed, sharing the stage's inputs."""
     return [
         TrialSpec(
             trial=k,
             seed=seed,
             episodes=episodes,
-            out=str(out),
-            world=inputs.world.model_dump(),
-            variant=variant,
-            features=inputs.features.model_dump(),
-            thresholds=inputs.thresholds,
-            snapshots=str(inputs.snapshots),
-            params=recorded,
-            **kw,
+            max_episode_steps=max_episode_steps,
+            **inputs.run_fields(variant, out, recorded, log),
         )
         for k, seed in enumerate(seeds)
     ]
@@ -153,21 +147,11 @@ def run_trial(
 ) -> list[dict]:
     """Train one trial (resuming from its checkpoint if there is one); returns its metrics rows."""
     # Imports here: worker processes import SAPIEN only after their environment is set.
-    from homing.experiment.build import build_experiment, record_step
+    from homing.experiment.build import record_step
     from homing.records import RunMeta, RunRecorder
 
     # ---- set-up: world, stored views, vision, reward, learner --------------------------
-    x = build_experiment(
-        spec.world,
-        spec.variant,
-        spec.features,
-        spec.thresholds,
-        spec.snapshots,
-        spec.episodes,
-        spec.seed,
-        spec.max_episode_steps,
-        learn_sigma=True,
-    )
+    x = spec.experiment(spec.episodes, spec.seed, spec.max_episode_steps, learn_sigma=True)
     world, views, vision, agent, env = x.world, x.views, x.vision, x.agent, x.env
     run_meta = RunMeta(params=spec.params, seed=spec.seed, arena=x.arena)
     recorder = RunRecorder(Path(spec.out) / "logs", run_meta, **spec.log)

@@ -204,6 +204,10 @@ class WorldConfig(Strict):
     """The training start, from which home is not in view (section V)."""
     max_episode_steps: Annotated[int, Field(ge=1)] = 1000
     """Step limit that truncates an episode (ours; the paper gives none)."""
+    contact_friction: Annotated[float, Field(ge=0.0, le=2.0)] = 0.3
+    """Friction between the robot and walls or objects (PhysX's default, 0.3). A turn pressed
+    into a corner is then mostly pinned; 0 lets the robot slide and turn free, but learned
+    worse (docs/experiments.md, round 4)."""
 
     def obstacles(self) -> list[tuple[str, float, float, float]]:
         """(name, x, y, radius) of each object's footprint."""

@@ -3,10 +3,10 @@
 The body is one dynamic PhysX rigid body whose height and tilt are locked (it can only
 slide on the floor and turn about z), with gravity off and no floor collider. Before every
 physics step its planar velocity is set from the two wheel speeds by differential-drive
-kinematics; PhysX contacts then stop it at walls and objects, where it stays blocked
-(pressed flush against the obstacle) instead of passing through, being teleported or
-tipping over. A wheeled articulation would add wheel-floor friction, which the paper's
-discrete actions do not need.
+kinematics; PhysX contacts then stop it at walls and objects instead of letting it pass
+through, be teleported or tip over; with no contact friction (``world.contact_friction``)
+it slides along them and can turn while pressed against them. A wheeled articulation would add
+wheel-floor friction, which the paper's discrete actions do not need.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import numpy as np
 import sapien
 
 from homing.sim.config import CameraConfig, RobotConfig
+from homing.sim.scene import contact_material
 
 
 def yaw_of(q: np.ndarray) -> float:
@@ -36,14 +37,18 @@ class Khepera:
     camera: sapien.render.RenderCameraComponent
 
     @classmethod
-    def build(cls, scene: sapien.Scene, cfg: RobotConfig, cam: CameraConfig) -> Khepera:
+    def build(
+        cls, scene: sapien.Scene, cfg: RobotConfig, cam: CameraConfig, friction: float
+    ) -> Khepera:
         r, h = cfg.diameter / 2, cfg.height
         builder = scene.create_actor_builder()
         builder.set_physx_body_type("dynamic")
         upright = sapien.Pose(
             [0, 0, 0], [math.sqrt(0.5), 0, math.sqrt(0.5), 0]
         )  # cylinder axis x -> z
-        builder.add_cylinder_collision(pose=upright, radius=r, half_length=h / 2)
+        builder.add_cylinder_collision(
+            pose=upright, radius=r, half_length=h / 2, material=contact_material(friction)
+        )
         builder.add_cylinder_visual(
             pose=upright,
             radius=r,

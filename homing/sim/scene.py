@@ -77,11 +77,24 @@ def _cone_shape(
     return sapien.render.RenderShapeTriangleMesh(verts, tris, normals, uvs, mat)
 
 
+def contact_material(friction: float) -> sapien.physx.PhysxMaterial:
+    """The PhysX material of every collider: static = dynamic friction, PhysX's default
+    restitution (0.1)."""
+    return sapien.physx.PhysxMaterial(friction, friction, 0.1)
+
+
 def _static_box(
-    scene: sapien.Scene, name: str, center, half, yaw: float = 0.0, colour=None, visual=True
+    scene: sapien.Scene,
+    name: str,
+    center,
+    half,
+    friction: float,
+    yaw: float = 0.0,
+    colour=None,
+    visual=True,
 ):
     builder = scene.create_actor_builder()
-    builder.add_box_collision(half_size=half)
+    builder.add_box_collision(half_size=half, material=contact_material(friction))
     if visual:
         builder.add_box_visual(half_size=half, material=_material(colour=colour))
     actor = builder.build_static(name=name)
@@ -127,7 +140,7 @@ def add_floor_and_walls(scene: sapien.Scene, cfg: WorldConfig) -> None:
         "east": ([sx + t / 2, sy / 2, h / 2], [t / 2, sy / 2, h / 2]),
     }
     for name, (centre, half) in boxes.items():
-        _static_box(scene, f"wall_{name}_body", centre, half, visual=False)
+        _static_box(scene, f"wall_{name}_body", centre, half, cfg.contact_friction, visual=False)
 
 
 def add_cone(scene: sapien.Scene, cfg: WorldConfig) -> None:
@@ -141,6 +154,7 @@ def add_cone(scene: sapien.Scene, cfg: WorldConfig) -> None:
         pose=sapien.Pose([0, 0, c.height / 2], [math.sqrt(0.5), 0, math.sqrt(0.5), 0]),
         radius=c.radius,
         half_length=c.height / 2,
+        material=contact_material(cfg.contact_friction),
     )
     builder.build_static(name="cone_body").set_pose(sapien.Pose([c.x, c.y, 0.0]))
 
@@ -148,7 +162,7 @@ def add_cone(scene: sapien.Scene, cfg: WorldConfig) -> None:
 def add_ball(scene: sapien.Scene, cfg: WorldConfig) -> None:
     b = cfg.objects.ball
     builder = scene.create_actor_builder()
-    builder.add_sphere_collision(radius=b.radius)
+    builder.add_sphere_collision(radius=b.radius, material=contact_material(cfg.contact_friction))
     builder.add_sphere_visual(radius=b.radius, material=_material(two_tone(b.colours, bands=6)))
     builder.build_static(name="ball").set_pose(
         sapien.Pose([b.x, b.y, b.radius], [0.8, 0.3, 0.4, 0.3])
@@ -160,11 +174,19 @@ def add_tv(scene: sapien.Scene, cfg: WorldConfig) -> None:
     yaw = math.radians(tv.yaw_deg)
     half = [tv.depth / 2, tv.width / 2, tv.height / 2]  # box x axis = the way the screen faces
     zc = tv.elevation + tv.height / 2
-    _static_box(scene, "tv", [tv.x, tv.y, zc], half, yaw=yaw, colour=tv.colour)
+    _static_box(
+        scene, "tv", [tv.x, tv.y, zc], half, cfg.contact_friction, yaw=yaw, colour=tv.colour
+    )
     if tv.elevation > 0:  # a stand under the box
         stand = [tv.depth / 3, tv.width / 4, tv.elevation / 2]
         _static_box(
-            scene, "tv_stand", [tv.x, tv.y, tv.elevation / 2], stand, yaw=yaw, colour=tv.colour
+            scene,
+            "tv_stand",
+            [tv.x, tv.y, tv.elevation / 2],
+            stand,
+            cfg.contact_friction,
+            yaw=yaw,
+            colour=tv.colour,
         )
     # The screen: a picture just in front of the box's front face, with a bezel margin.
     fwd = np.array([math.cos(yaw), math.sin(yaw), 0.0])

@@ -85,6 +85,11 @@ def save(out: Path, world: WorldConfig, poses: list[Pose2D], images: list[np.nda
     (out / "stored_views.json").write_text(json.dumps(meta, indent=2) + "\n")
 
 
+def view_poses(views: list[dict]) -> list[Pose2D]:
+    """The stored views' poses from ``stored_views.json``'s ``views`` records."""
+    return [Pose2D(x=v["x"], y=v["y"], yaw_deg=v["yaw_deg"]) for v in views]
+
+
 def load(out: Path) -> tuple[list[np.ndarray], dict]:
     """Read the stored views back: RGB images and the JSON metadata."""
     meta_path = Path(out) / "stored_views.json"

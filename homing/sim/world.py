@@ -35,7 +35,7 @@ class World:
         self.cfg = cfg
         self.scene = _new_scene(cfg.actions.physics_timestep)
         build_arena(self.scene, cfg)
-        self.robot = Khepera.build(self.scene, cfg.robot, cfg.camera)
+        self.robot = Khepera.build(self.scene, cfg.robot, cfg.camera, cfg.contact_friction)
         self.place(cfg.start.x, cfg.start.y, cfg.start.yaw)
 
     def place(self, x: float, y: float, yaw: float) -> None:
