@@ -1,4 +1,4 @@
-"""Per-step cost of the vision front end and the learner (µs per step), n = 774 at 160 × 120.
+"""Per-step cost of the vision front end and the learner (µs per step), n = 3 · 86 · m at 160 × 120.
 
     .venv/bin/python benchmarks/bench_learner.py            # smooth random textures
     .venv/bin/python benchmarks/bench_learner.py --sim      # frames from homing.sim, if it runs
@@ -34,17 +34,17 @@ def smooth_panorama(rng: np.random.Generator, h: int, w: int, cell: int = 12) ->
     return np.clip(img, 0, 255).astype(np.uint8)
 
 
-def synthetic_frames(n: int, seed: int = 0, h: int = 120, w: int = 160):
+def synthetic_frames(n: int, views: int = 3, seed: int = 0, h: int = 120, w: int = 160):
     rng = np.random.default_rng(seed)
     pano = smooth_panorama(rng, h, 6 * w)
-    stored = [np.ascontiguousarray(pano[:, x : x + w]) for x in (2 * w, 2 * w + 20, 2 * w + 40)]
+    stored = [np.ascontiguousarray(pano[:, 2 * w + 20 * j : 3 * w + 20 * j]) for j in range(views)]
     offsets = np.clip(np.cumsum(rng.integers(-6, 7, n)) + 3 * w, 0, 5 * w)
     frames = [np.ascontiguousarray(pano[:, x : x + w]) for x in offsets]
     return stored, frames
 
 
-def sim_frames(n: int, seed: int = 0):
-    """A random walk from the training start; the first three frames stand in for stored views
+def sim_frames(n: int, views: int = 3, seed: int = 0):
+    """A random walk from the training start; the first frames stand in for stored views
     (only the cost is measured here, not the homing)."""
     from homing.sim.env import HomingEnv  # optional: only with --sim
 
@@ -55,7 +55,7 @@ def sim_frames(n: int, seed: int = 0):
     for _ in range(n - 1):
         obs, *_ = env.step(int(rng.integers(3)))
         frames.append(obs)
-    return frames[:3], frames
+    return frames[:views], frames
 
 
 def per_step_us(fn, items) -> float:
@@ -70,13 +70,14 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--repeats", type=int, default=5, help="report the best of this many")
     parser.add_argument("--sim", action="store_true", help="render frames with homing.sim")
+    parser.add_argument("--views", type=int, default=3, help="stored views m (n = 3 · 86 · m)")
     args = parser.parse_args()
 
     if args.sim:
-        stored, frames = sim_frames(args.steps)
+        stored, frames = sim_frames(args.steps, args.views)
         source = "homing.sim frames"
     else:
-        stored, frames = synthetic_frames(args.steps)
+        stored, frames = synthetic_frames(args.steps, args.views)
         source = "smooth random textures"
     vision = HomingVision(stored, VisionConfig(bin_size=3, sigma_min=1e-3, psi=-1.0))  # no stop
     for f in frames[:100]:  # a warm σ, as after a few episodes
@@ -102,7 +103,7 @@ def main() -> None:
         return lambda m: agent.step(-1.0, m.phi, False)
 
     def full_step_fn():
-        agent = SarsaLambda(SarsaConfig.paper(), rng=0)
+        agent = SarsaLambda(SarsaConfig.paper(vision.n_features), rng=0)
         r = HomingReward(RewardConfig(psi_prime=0.08))
         m0 = vision.observe(frames[0])
         r.reset(m0.jdm_bar)
@@ -123,10 +124,10 @@ def main() -> None:
             lambda m: reward.step(m.jdm_bar, False), measures
         ),
         "Sarsa(lambda) step, paper config": lambda: per_step_us(
-            learner_part(SarsaConfig.paper()), measures
+            learner_part(SarsaConfig.paper(vision.n_features)), measures
         ),
         "Sarsa(lambda) step, prototype config": lambda: per_step_us(
-            learner_part(SarsaConfig.prototype()), measures
+            learner_part(SarsaConfig.prototype(vision.n_features)), measures
         ),
         "TOTAL observe + reward + step (paper)": lambda: per_step_us(full_step_fn(), frames),
     }
