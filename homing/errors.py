@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import os
 import sys
 from collections.abc import Callable
 from typing import TypeVar
@@ -35,6 +36,11 @@ def exit_on_error(main: F) -> F:
             return main(*args, **kwargs)
         except HomingError as err:
             print(f"error: {err}", file=sys.stderr)
-            sys.exit(2)
+            sys.stdout.flush()
+            sys.stderr.flush()
+            # Exit at once: a native library left half-initialised by the failure (SAPIEN with
+            # no Vulkan device) can crash in interpreter teardown, turning exit 2 into SIGSEGV.
+            # Files were closed by the `with` blocks the error unwound through.
+            os._exit(2)
 
     return wrapper  # type: ignore[return-value]
