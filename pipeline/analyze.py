@@ -12,7 +12,7 @@ from homing.analysis import figures
 from homing.analysis.calibration_figures import fig1_rotation, jdm_map
 from homing.analysis.report import render
 from homing.errors import HomingError, exit_on_error
-from homing.experiment.calibrate import subset_key
+from homing.experiment.build import calibrated_for
 from homing.experiment.config import TrainParams, named_variant
 from homing.experiment.train import EPISODES_TSV, read_tsv, trial_dir
 from homing.params import read_params, validate
@@ -85,9 +85,8 @@ def main() -> None:
         "late_change": float(abs(sigma[-1] - sigma[k]) / max(sigma[k], 1e-12)),
     }
     meta = {"rule": variant.termination.rule, "params_hash": params_hash(params)}
-    if variant.termination.views is not None:  # a subset of the stored views: its own ψ, ψ′
-        thresholds = thresholds["subsets"][subset_key(variant.termination.views)]
-    report = render(train_metrics, evaluate_metrics, thresholds, sigma_change, meta)
+    used = calibrated_for(variant, thresholds)  # a subset of the stored views has its own ψ, ψ′
+    report = render(train_metrics, evaluate_metrics, used, sigma_change, meta)
     (d / "report.md").write_text(report)
     print(f"analyze: figures in {out}, report in {d / 'report.md'}")
 

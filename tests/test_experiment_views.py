@@ -42,10 +42,10 @@ def test_a_subset_takes_its_own_thresholds_and_an_uncalibrated_one_is_a_clear_er
 def test_used_views_picks_the_subset_and_names_an_index_out_of_range():
     v = named_variant(PARAMS, "m_3")
     poses = [Pose2D(x=0.1 * j, y=0.0, yaw_deg=0.0) for j in range(5)]
-    images, views = used_views(v, list("abcde"), poses)
+    images, views = used_views(v, list("abcde")), used_views(v, poses)
     assert images == ["a", "c", "e"] and [p.x for p in views] == pytest.approx([0.0, 0.2, 0.4])
     with pytest.raises(HomingError, match=r"termination.views .* only 3 stored views"):
-        used_views(v, list("abc"), poses[:3])
+        used_views(v, poses[:3])
     with pytest.raises(ParamsError, match=r"calibrate.view_subsets\[0\]"):
         cal.checked_subsets([[0, 5]], 5)
 

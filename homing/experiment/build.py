@@ -6,7 +6,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -20,6 +20,8 @@ from homing.vision import HomingReward, HomingVision, RewardConfig, VisionConfig
 if TYPE_CHECKING:
     from homing.sim import HomingEnv
 
+T = TypeVar("T")
+
 
 def load_thresholds(path: str | Path) -> dict:
     path = Path(path)
@@ -28,17 +30,23 @@ def load_thresholds(path: str | Path) -> dict:
     return json.loads(path.read_text())
 
 
+def calibrated_for(v: Variant, calibrated: dict) -> dict:
+    """The part of thresholds.json for the stored views a variant uses (all, or a subset)."""
+    if v.termination.views is None:
+        return calibrated
+    key = subset_key(v.termination.views)
+    subsets = calibrated.get("subsets", {})
+    if key not in subsets:
+        raise HomingError(
+            f"termination.views {v.termination.views}: no thresholds calibrated for these "
+            f"stored views; add {v.termination.views} to calibrate.view_subsets"
+        )
+    return subsets[key]
+
+
 def thresholds_for(v: Variant, calibrated: dict) -> tuple[float, float]:
     """(ψ, ψ′) of a variant: the calibrated ψ of its termination rule and stored views, and ψ′."""
-    if v.termination.views is not None:
-        key = subset_key(v.termination.views)
-        subsets = calibrated.get("subsets", {})
-        if key not in subsets:
-            raise HomingError(
-                f"termination.views {v.termination.views}: no thresholds calibrated for these "
-                f"stored views; add {v.termination.views} to calibrate.view_subsets"
-            )
-        calibrated = subsets[key]
+    calibrated = calibrated_for(v, calibrated)
     psi = float(calibrated["psi"][v.termination.rule]["psi"])
     if v.termination.psi_prime_from_psi is not None:
         psi_prime = v.termination.psi_prime_from_psi * psi
@@ -47,17 +55,18 @@ def thresholds_for(v: Variant, calibrated: dict) -> tuple[float, float]:
     return psi, psi_prime
 
 
-def used_views(v: Variant, images: list, views: list[Pose2D]) -> tuple[list, list[Pose2D]]:
-    """The stored views (images, poses) a variant compares with: ``termination.views``."""
+def used_views(v: Variant, per_view: list[T]) -> list[T]:
+    """The entries (images, poses, ...) of the stored views a variant compares with:
+    ``termination.views``, or all of them."""
     chosen = v.termination.views
     if chosen is None:
-        return images, views
-    if max(chosen) >= len(views):
+        return per_view
+    if max(chosen) >= len(per_view):
         raise HomingError(
-            f"termination.views {chosen}: there are only {len(views)} stored views "
-            f"(indices 0..{len(views) - 1}); change it or snapshots.m"
+            f"termination.views {chosen}: there are only {len(per_view)} stored views "
+            f"(indices 0..{len(per_view) - 1}); change it or snapshots.m"
         )
-    return [images[j] for j in chosen], [views[j] for j in chosen]
+    return [per_view[j] for j in chosen]
 
 
 def make_vision(
@@ -161,7 +170,7 @@ def build_experiment(
         w = w.model_copy(update={"max_episode_steps": max_episode_steps})
     v = Variant.model_validate(variant)
     images, meta = snaps.load(Path(snapshots))
-    images, views = used_views(v, images, snaps.view_poses(meta["views"]))
+    images, views = used_views(v, images), used_views(v, snaps.view_poses(meta["views"]))
     psi, psi_prime = thresholds_for(v, thresholds)
     vision = make_vision(images, FeaturesConfig.model_validate(features), v, psi)
     agent = make_agent(v, vision.n_features, episodes, seed)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from homing.experiment.build import load_thresholds
+from homing.experiment.build import load_thresholds, used_views
 from homing.experiment.calibrate import FeaturesConfig
 from homing.experiment.config import Variant
 from homing.params import read_params, validate
@@ -37,12 +37,7 @@ class Inputs:
 
     def view_poses(self, variant: Variant) -> list[Pose2D]:
         """The poses of the stored views the variant uses (``termination.views``)."""
-        views = view_poses(self.views)
-        return (
-            views
-            if variant.termination.views is None
-            else [views[j] for j in variant.termination.views]
-        )
+        return used_views(variant, view_poses(self.views))
 
     def run_fields(self, variant: dict, out: Path, recorded: dict, log: dict) -> dict:
         """The RunSpec fields (bar ``trial``) every trial or evaluation of a stage shares."""
