@@ -36,7 +36,7 @@ test: setup
 bench: setup
 	$(PY) benchmarks/bench_env.py
 	$(PY) benchmarks/bench_learner.py
-	$(PY) benchmarks/bench_learner.py --views 5
+	$(PY) benchmarks/bench_learner.py --views 7
 	$(PY) benchmarks/bench_records.py --source sim
 
 lint: setup

@@ -49,9 +49,9 @@ world:
                                    #   0 frees turns pressed into a corner but learned worse
 
 snapshots:                         # section IV-B: m stored views, same distance, different angles
-  m: 5                             # ours (section V: m = 3, "normally m >= 3"); the paper's three
-  distance: 0.12                   #   are views 0, 2, 4 (paper.termination.views). ours: distance
-  angles_deg: [-30.0, -15.0, 0.0, 15.0, 30.0]   # ours: around the home heading, each facing home
+  m: 7                             # ours (section V: m = 3, "normally m >= 3"); the paper's three
+  distance: 0.12                   #   are views 1, 3, 5 (paper.termination.views). ours: distance
+  angles_deg: [-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0]   # ours: around home, each facing it
 
 features:                          # section IV-C, IV-K: histograms and the RBF layer
   bin_size: 3                      # section V-A: b = 3 -> |B| = 86 bins, n = 3 * 86 * 3 = 774
@@ -71,7 +71,8 @@ calibrate:                         # ours: how psi and psi' are measured (the pa
   near_heading_deg: 30.0           #   stored view must never terminate
   psi_margin: 0.8                  # psi = margin * lowest statistic over the far poses
   monotone_tolerance: 0.002        # psi': JDM-bar may dip this much and still count as rising
-  view_subsets: [[0, 2, 4]]        # stored-view subsets calibrated on their own: the paper's m = 3
+  view_subsets: [[1, 3, 5], [1, 2, 3, 4, 5]]   # subsets calibrated on their own: the paper's
+                                   #   m = 3 (-30, 0, 30 deg) and session 3's m = 5 (-30..30)
 
 # ---- the learner: our configuration (the default run); `paper` below is the paper as written.
 # Values marked "ours" differ from or add to the paper; README, "Ours against the paper", says why.
@@ -110,7 +111,7 @@ reward:                            # eq. 11-12, section IV-L
 
 termination:
   rule: min_view_mean              # ours: Fig. 3's min_j JDM-bar (paper section IV-E: min over c, j)
-  views: null                      # ours: all m = 5 stored views (a list of indices: a subset)
+  views: null                      # ours: all m = 7 stored views (a list of indices: a subset)
 
 paper:                             # the paper exactly as written (overrides of the three above)
   agent: {gamma: 1.0, lambda: 0.8, alpha0: 0.0001, temperature: 1.0, traces: accumulating,
@@ -118,7 +119,7 @@ paper:                             # the paper exactly as written (overrides of 
   reward: {shaping: true, potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0,
            stall_cost: 0.0}
   termination: {rule: min_channel_view, psi_prime_from_psi: 1.1764706,  # psi'/psi = 2/1.7 as in section V-A
-                views: [0, 2, 4]}  # m = 3 (section V): the views at -30, 0 and 30 degrees
+                views: [1, 3, 5]}  # m = 3 (section V): the views at -30, 0 and 30 degrees
 
 train:                             # section V: 8 trials x 500 episodes from the training start
   config: ours                     # ours | paper
@@ -158,7 +159,8 @@ ablation:                          # ours, the paper, and ours with one change o
     gamma_1: {agent: {gamma: 1.0}}
     lambda_0.8: {agent: {lambda: 0.8}}
     paper_termination: {termination: {rule: min_channel_view}}
-    m_3: {termination: {views: [0, 2, 4]}}                     # the paper's three stored views
+    m_3: {termination: {views: [1, 3, 5]}}                     # the paper's three stored views
+    m_5: {termination: {views: [1, 2, 3, 4, 5]}}               # five views, -30..30 deg (session 3)
     no_stall_cost: {reward: {stall_cost: 0.0}}
   log: {jpeg_quality: 75, phi_dtype: float16}
 

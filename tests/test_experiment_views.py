@@ -1,5 +1,5 @@
 """Stored-view subsets: a configuration may compare with some of the stored views only (the
-paper's m = 3 inside our m = 5), with thresholds calibrated for that subset."""
+paper's m = 3 inside our m = 7), with thresholds calibrated for that subset."""
 
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ def test_a_subset_takes_its_own_thresholds_and_an_uncalibrated_one_is_a_clear_er
     calibrated = {
         "psi": {"min_view_mean": {"psi": 0.010}},
         "psi_prime": 0.08,
-        "subsets": {"0,2,4": {"psi": {"min_view_mean": {"psi": 0.012}}, "psi_prime": 0.07}},
+        "subsets": {"1,3,5": {"psi": {"min_view_mean": {"psi": 0.012}}, "psi_prime": 0.07}},
     }
     assert thresholds_for(named_variant(PARAMS, "ours"), calibrated) == (0.010, 0.08)
     assert thresholds_for(named_variant(PARAMS, "m_3"), calibrated) == (0.012, 0.07)
@@ -41,9 +41,9 @@ def test_a_subset_takes_its_own_thresholds_and_an_uncalibrated_one_is_a_clear_er
 
 def test_used_views_picks_the_subset_and_names_an_index_out_of_range():
     v = named_variant(PARAMS, "m_3")
-    poses = [Pose2D(x=0.1 * j, y=0.0, yaw_deg=0.0) for j in range(5)]
-    images, views = used_views(v, list("abcde")), used_views(v, poses)
-    assert images == ["a", "c", "e"] and [p.x for p in views] == pytest.approx([0.0, 0.2, 0.4])
+    poses = [Pose2D(x=0.1 * j, y=0.0, yaw_deg=0.0) for j in range(7)]
+    images, views = used_views(v, list("abcdefg")), used_views(v, poses)
+    assert images == ["b", "d", "f"] and [p.x for p in views] == pytest.approx([0.1, 0.3, 0.5])
     with pytest.raises(HomingError, match=r"termination.views .* only 3 stored views"):
         used_views(v, poses[:3])
     with pytest.raises(ParamsError, match=r"calibrate.view_subsets\[0\]"):

@@ -113,3 +113,32 @@ def test_misuse_is_an_error():
         agent.step(0.0, np.ones(2), terminated=False)
     with pytest.raises(ValueError):
         SarsaConfig(n_features=2, gamma=1.5)
+
+
+def test_arrivals_clock_holds_the_schedules_until_home_is_reached(tmp_path):
+    c = SarsaConfig(n_features=2, alpha0=0.01, n0=0.1, final_episode=10, schedule_clock="arrivals")
+    agent = SarsaLambda(c, rng=0)
+    phi = np.array([1.0, 0.5])
+
+    def episode(home: bool):
+        agent.begin_episode(phi)
+        agent.step(-1.0, phi, terminated=home)
+        return agent.end_episode()
+
+    for _ in range(3):  # truncated episodes: the schedules stand still
+        stats = episode(home=False)
+        assert (stats.alpha, stats.epsilon) == (c.alpha0, c.epsilon0)
+    episode(home=True)
+    assert agent.arrivals == 1 and agent.clock == 2 and agent.episode == 5
+    assert agent.alpha < c.alpha0 and agent.epsilon < c.epsilon0
+    assert agent.epsilon == agent.epsilon_at(2)
+    stats = episode(home=False)
+    assert stats.epsilon == agent.episode_epsilon == agent.epsilon_at(2)
+    agent.save(tmp_path / "a.npz")
+    assert SarsaLambda.load(tmp_path / "a.npz").clock == 2
+
+    by_episode = SarsaLambda(SarsaConfig(n_features=2, final_episode=10), rng=0)
+    by_episode.begin_episode(phi)
+    by_episode.step(-1.0, phi, terminated=False)
+    by_episode.end_episode()
+    assert by_episode.clock == 2 and by_episode.arrivals == 0

@@ -62,9 +62,10 @@ def project(tmp_path_factory) -> Path:
 def test_every_stage_writes_outputs_that_make_sense(project):
     d = project / "data"
     views = json.loads((d / "snapshots/stored_views.json").read_text())["views"]
-    assert len(views) == 5
+    assert len(views) == 7
     th = json.loads((d / "calibration/thresholds.json").read_text())
-    for calibrated in (th, th["subsets"]["0,2,4"]):  # all five views; the paper's three
+    subsets = th["subsets"]  # all seven views; the paper's three; session 3's five
+    for calibrated in (th, subsets["1,3,5"], subsets["1,2,3,4,5"]):
         psi = calibrated["psi"]["min_view_mean"]
         assert 0 < psi["psi"] < psi["far_min"] and psi["far_poses_terminating"] == 0
     assert th["psi_prime"] > 0
@@ -75,7 +76,7 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     from homing.records import read_episode
 
     ep = read_episode(logs[0], images=True)
-    assert ep.images.shape[1:] == (48, 64, 3) and ep.phi.shape[1] == 5 * 3 * 86
+    assert ep.images.shape[1:] == (48, 64, 3) and ep.phi.shape[1] == 7 * 3 * 86
     paper_log = next((d / "ablation/paper/logs").rglob("*.mcap"))
     assert read_episode(paper_log).phi.shape[1] == 774  # m = 3: n = 774 as in section V-A
     assert 1 <= len(ep) <= 15

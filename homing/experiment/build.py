@@ -121,6 +121,7 @@ def agent_config(v: Variant, n_features: int, episodes: int) -> SarsaConfig:
         epsilon0=a.epsilon0,
         epsilon_min=a.epsilon_min,
         epsilon_decay_fraction=a.epsilon_decay_fraction,
+        schedule_clock=a.schedule_clock,
         traces=a.traces,
         update=a.update,
         theta_init=a.theta_init,

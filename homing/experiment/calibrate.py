@@ -55,7 +55,7 @@ class CalibrateConfig(Strict):
     monotone_tolerance: Annotated[float, Field(ge=0)] = 0.002
     view_subsets: list[Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)]] = []
     """Subsets of the stored views (indices) a configuration may use instead of all of them
-    (``termination.views``), each calibrated on its own: the paper's m = 3 inside our m = 5."""
+    (``termination.views``), each calibrated on its own: the paper's m = 3 inside our m = 7."""
 
 
 def checked_subsets(subsets: list[list[int]], m: int) -> list[list[int]]:
@@ -70,7 +70,7 @@ def checked_subsets(subsets: list[list[int]], m: int) -> list[list[int]]:
 
 
 def subset_key(views: list[int]) -> str:
-    """The key of a stored-view subset in thresholds.json's ``subsets``: '0,2,4'."""
+    """The key of a stored-view subset in thresholds.json's ``subsets``: '1,3,5'."""
     return ",".join(str(j) for j in views)
 
 

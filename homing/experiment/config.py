@@ -32,6 +32,8 @@ class AgentParams(Strict):
     epsilon_min: Prob = 0.05
     epsilon_decay_fraction: Annotated[float, Field(gt=0, le=1)] = 0.6
     epsilon_schedule: Literal["exponential", "linear", "constant"] = "exponential"
+    schedule_clock: Literal["episodes", "arrivals"] = "episodes"
+    """Ours: 'arrivals' counts the α and ε schedules in episodes that reached home."""
     traces: Literal["accumulating", "replacing"] = "accumulating"
     update: Literal["paper", "textbook"] = "paper"
     theta_init: float = 1.0

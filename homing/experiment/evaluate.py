@@ -140,7 +140,7 @@ def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
     load_checkpoint(Path(spec.checkpoint), agent, vision)  # θ, centring and σ as trained
     # The paper's final policy: ε-greedy + Gibbs at the ε of the last training episode.
     cfg = agent.config
-    final_epsilon = agent.epsilon_at(cfg.final_episode - 1)  # the last trained episode
+    final_epsilon = agent.episode_epsilon  # the ε of the last trained episode
     rng = np.random.default_rng([p.seed, spec.trial])
     tol = math.radians(p.success_heading_deg)
     rows = []

@@ -117,6 +117,7 @@ class SarsaLambda:
             int(i) for i in np.unique(np.linspace(0, c.n_features - 1, 5).round())
         )
         self.episode = 1  # the current (or next) episode, counted from 1 as in eq. 14
+        self.arrivals = 0  # episodes ended by a terminal step (home), for schedule_clock
         self._action: int | None = min(int(Action.GO_FORWARD), c.n_actions - 1)  # Fig. 3: a₀ ← 2
         self._x: np.ndarray | None = None  # learner input for s_t (centred, with bias)
         self._in_episode = False
@@ -129,12 +130,22 @@ class SarsaLambda:
         c = self.config
         if c.alpha_schedule == "constant":
             return c.alpha0
-        return boyan_alpha(self.episode, c.alpha0, c.n0, c.final_episode)
+        return boyan_alpha(self.clock, c.alpha0, c.n0, c.final_episode)
 
     @property
     def epsilon(self) -> float:
         """ε for the current episode."""
-        return self.epsilon_at(self.episode)
+        return self.epsilon_at(self.clock)
+
+    @property
+    def clock(self) -> int:
+        """Where the schedules stand (from 1): the episode number, or 1 + arrivals so far."""
+        return self.episode if self.config.schedule_clock == "episodes" else self.arrivals + 1
+
+    @property
+    def episode_epsilon(self) -> float:
+        """ε fixed for the episode in progress, or for the last one ended (the final policy)."""
+        return self._epsilon_ep
 
     def epsilon_at(self, episode: int) -> float:
         """ε of the schedule at ``episode`` (e.g. the last trained one, for the final policy)."""
@@ -226,6 +237,7 @@ class SarsaLambda:
         self._in_episode = False
         self._x = None
         self.episode += 1
+        self.arrivals += int(self._terminated)
         return stats
 
     def _choose(self, q: np.ndarray) -> tuple[int, np.ndarray, bool]:
@@ -260,6 +272,7 @@ class SarsaLambda:
         "_in_episode",
         "_action",
         "episode",
+        "arrivals",
     )
 
     def state_dict(self) -> dict[str, np.ndarray]:

@@ -10,6 +10,7 @@ AlphaSchedule = Literal["boyan", "constant"]
 EpsilonSchedule = Literal["exponential", "linear", "constant"]
 TraceKind = Literal["accumulating", "replacing"]
 UpdateForm = Literal["paper", "textbook"]
+ScheduleClock = Literal["episodes", "arrivals"]
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,11 @@ class SarsaConfig:
     """ε after the decay (not given in the paper)."""
     epsilon_decay_fraction: float = 0.6
     """ε reaches epsilon_min after this fraction of final_episode, then stays there."""
+    schedule_clock: ScheduleClock = "episodes"
+    """What the α (eq. 14) and ε schedules count. 'episodes': the episode number, as the paper
+    ('dropped gradually through episodes'). 'arrivals' (ours): 1 + the number of episodes that
+    ended at home so far, so a trial that has not yet found home keeps exploring and learning
+    at the start values instead of cooling down by the calendar."""
     traces: TraceKind = "accumulating"
     """'accumulating' (eq. 13) or 'replacing' (e ← φ where |φ| exceeds the decayed |e|)."""
     update: UpdateForm = "paper"
