@@ -88,6 +88,8 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   epsilon_min: 0.05                # ours
   epsilon_decay_fraction: 0.18     # ours: epsilon reaches epsilon_min after 90 of 500 episodes
   epsilon_schedule: exponential    # ours
+  schedule_clock: episodes         # section V-B: schedules run "through episodes"; 'arrivals' (ours,
+                                   #   screened, not adopted) counts episodes that reached home
   traces: accumulating             # eq. 13
   update: textbook                 # ours: every theta(a) by its own trace (Fig. 3: only theta(a_t))
   theta_init: 1.0                  # Fig. 3 (used when pessimistic_init is off)
