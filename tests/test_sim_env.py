@@ -97,3 +97,22 @@ def test_image_hash_is_not_trivial(env):
     a, _ = env.reset(options={"pose": (0.3, 0.3, 0.0)})
     b, _ = env.reset(options={"pose": (0.3, 0.3, 1.0)})
     assert hashlib.sha256(a.tobytes()).digest() != hashlib.sha256(b.tobytes()).digest()
+
+
+def test_minimal_shader_renders_the_default_shaders_images(world_cfg):
+    """The faster shader must not change what the robot sees (up to a few edge pixels)."""
+    from homing.sim.world import World
+
+    minimal = world_cfg.model_copy(
+        update={"camera": world_cfg.camera.model_copy(update={"shader": "minimal"})}
+    )
+    worlds = World(world_cfg), World(minimal)
+    poses = [(0.2, 0.25, -2.36), (0.85, 0.6, 0.79), (0.3, 0.8, -0.5), (1.0, 0.3, 2.0)]
+    frames = []
+    for w in worlds:
+        frames.append(np.stack([(w.place(*p), w.render())[1] for p in poses]))
+    default, fast = frames
+    grey = round(255 * world_cfg.light.ambient[0] ** (1 / 2.2))  # the default's empty background
+    assert (default == grey).all(axis=-1).mean() > 0.01  # these views show some of it...
+    differing = (default != fast).any(axis=-1).mean()
+    assert differing < 1e-3  # ...and the minimal shader's frames fill it alike

@@ -8,7 +8,7 @@ Lengths in metres, angles in degrees, wheel speeds in rad/s.
 from __future__ import annotations
 
 import math
-from typing import Annotated
+from typing import Annotated, Literal
 
 import pydantic
 from pydantic import Field
@@ -148,6 +148,10 @@ class CameraConfig(Strict):
     """Offset of the optical centre ahead of the robot's centre."""
     near: Positive = 0.005
     far: Positive = 5.0
+    shader: Literal["default", "minimal"] = "default"
+    """SAPIEN's camera shader. 'minimal' (no image-based lighting) renders about 2x faster; with
+    its empty background filled as the default shader fills it, its images match the default's
+    except for a few edge pixels (README, Speed)."""
 
     @property
     def fovy(self) -> float:

@@ -35,7 +35,11 @@ class World:
         self.cfg = cfg
         self.scene = _new_scene(cfg.actions.physics_timestep)
         build_arena(self.scene, cfg)
+        sapien.render.set_camera_shader_dir(cfg.camera.shader)  # read when a camera is made
         self.robot = Khepera.build(self.scene, cfg.robot, cfg.camera, cfg.contact_friction)
+        # The default shader paints empty background as the ambient light, gamma-encoded
+        # (2.2); the minimal shader leaves it black (alpha 0), so it is filled here.
+        self._background = np.float32(cfg.light.ambient) ** np.float32(1 / 2.2)
         self.place(cfg.start.x, cfg.start.y, cfg.start.yaw)
 
     def place(self, x: float, y: float, yaw: float) -> None:
@@ -59,7 +63,10 @@ class World:
         cam = self.robot.camera
         cam.take_picture()
         rgba = cam.get_picture("Color")  # float32 in [0, 1]
-        return (rgba[..., :3] * 255.0 + 0.5).astype(np.uint8)
+        rgb = rgba[..., :3]
+        if self.cfg.camera.shader == "minimal":
+            rgb = np.where(rgba[..., 3:] == 0, self._background, rgb)
+        return (rgb * 255.0 + 0.5).astype(np.uint8)
 
     def pose(self) -> tuple[float, float, float]:
         return self.robot.pose()
