@@ -4,7 +4,9 @@
 
 "bare" is what any SAPIEN program pays for one control period: the same number of PhysX
 steps on the same scene, then one render and read-back of the camera picture. The env's
-overhead is the ratio of the two (target: at most 1.2).
+overhead is the ratio of the two (target: at most 1.2). "first picture" is the one-off cost of
+a process's first World (lavapipe builds the renderer's shared resources) and of a later one,
+built after the first was dropped (homing.sim.world keeps those resources for the process).
 """
 
 from __future__ import annotations
@@ -42,6 +44,13 @@ def main() -> None:
     args = parser.parse_args()
 
     cfg = load_section(WorldConfig, "world", args.params)
+    firsts = []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        env = HomingEnv(config=cfg)
+        env.reset(seed=0)
+        firsts.append(time.perf_counter() - t0)
+        del env
     env = HomingEnv(config=cfg)
     actions = np.random.default_rng(0).integers(0, 3, args.steps)
     env.reset(seed=0)
@@ -70,6 +79,8 @@ def main() -> None:
     print(f"  env.step            {e * 1e3:7.3f} ms  ({1 / e:6.1f} steps/s)")
     print(f"  bare physics+render {b * 1e3:7.3f} ms  ({1 / b:6.1f} steps/s)")
     print(f"  overhead ratio      {e / b:7.3f}  (target <= 1.2)")
+    print(f"  first picture       {firsts[0]:7.2f} s   (a process's first World)")
+    print(f"                      {firsts[1]:7.2f} s   (a later World of the same process)")
 
 
 if __name__ == "__main__":

@@ -103,10 +103,12 @@ def test_minimal_shader_renders_the_default_shaders_images(world_cfg):
     """The faster shader must not change what the robot sees (up to a few edge pixels)."""
     from homing.sim.world import World
 
-    minimal = world_cfg.model_copy(
-        update={"camera": world_cfg.camera.model_copy(update={"shader": "minimal"})}
-    )
-    worlds = World(world_cfg), World(minimal)
+    def shaded(shader: str):
+        return world_cfg.model_copy(
+            update={"camera": world_cfg.camera.model_copy(update={"shader": shader})}
+        )
+
+    worlds = World(shaded("default")), World(shaded("minimal"))
     poses = [(0.2, 0.25, -2.36), (0.85, 0.6, 0.79), (0.3, 0.8, -0.5), (1.0, 0.3, 2.0)]
     frames = []
     for w in worlds:

@@ -6,6 +6,7 @@ camera image out.
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import sapien
 
@@ -17,8 +18,17 @@ from homing.sim.scene import build_arena
 SETUP_HINT = "run 'make setup' (it installs Mesa's lavapipe >= 24.3 for CPU rendering)"
 
 
+# SAPIEN frees its renderer's shared resources with the last scene that uses them, and the
+# first picture after that rebuilds them: about 6.5 s of lavapipe work (benchmarks/bench_env.py,
+# "first picture"). One idle RenderSystem held for the process keeps them, so only a process's
+# first World pays, not every World of an evaluation, an ablation or a test session.
+_RENDER_KEEPALIVE: list[sapien.render.RenderSystem] = []
+
+
 def _new_scene(timestep: float) -> sapien.Scene:
     try:
+        if not _RENDER_KEEPALIVE:
+            _RENDER_KEEPALIVE.append(sapien.render.RenderSystem())
         scene = sapien.Scene()
     except RuntimeError as err:  # raised when no Vulkan device (or too old a lavapipe) is found
         raise SimError(
@@ -63,9 +73,9 @@ class World:
         cam = self.robot.camera
         cam.take_picture()
         rgba = cam.get_picture("Color")  # float32 in [0, 1]
-        rgb = rgba[..., :3]
+        rgb = cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)  # a contiguous copy, 2x numpy's speed
         if self.cfg.camera.shader == "minimal":
-            rgb = np.where(rgba[..., 3:] == 0, self._background, rgb)
+            rgb[rgba[..., 3] == 0] = self._background
         return (rgb * 255.0 + 0.5).astype(np.uint8)
 
     def pose(self) -> tuple[float, float, float]:
