@@ -94,11 +94,13 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
                                    #   screened, not adopted) counts episodes that reached home
   traces: accumulating             # eq. 13
   update: textbook                 # ours: every theta(a) by its own trace (Fig. 3: only theta(a_t))
-  theta_init: 1.0                  # Fig. 3 (used when pessimistic_init is off)
+  theta_init: 1.0                  # Fig. 3: every weight, the bias too, starts at 1 (unless pessimistic_init)
   centring: true                   # ours: running mean subtracted, bias feature added
-  pessimistic_init: true           # ours: weights start at weight_init, the bias at bias_init
-  bias_init: 0.0                   # ours
-  weight_init: 0.0                 # ours
+  pessimistic_init: false          # Fig. 3's start, since session 6 (sessions 1-5, ours: weights and bias at
+                                   #   0); with centring, theta_0 = 1 makes Q start at 1 + sum of the
+                                   #   centred features, higher where the view is like the stored views
+  bias_init: 0.0                   # ours (used when pessimistic_init)
+  weight_init: 0.0                 # ours (used when pessimistic_init)
 
 reward:                            # eq. 11-12, section IV-L
   shaping: true                    # eq. 12
@@ -156,7 +158,7 @@ ablation:                          # ours, the paper, and ours with one change o
     ours: {}
     paper: {preset: paper}
     no_centring: {agent: {centring: false}}
-    paper_init: {agent: {pessimistic_init: false}}             # theta_0 = 1 (Fig. 3)
+    zero_init: {agent: {pessimistic_init: true}}               # sessions 1-5's start: weights, bias 0
     paper_reward: {reward: {potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0}}
     temperature_1: {agent: {temperature: 1.0}}
     paper_update: {agent: {update: paper}}
