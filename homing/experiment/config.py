@@ -30,7 +30,9 @@ class AgentParams(Strict):
     temperature: Annotated[float, Field(gt=0)] = 1.0
     epsilon0: Prob = 0.5
     epsilon_min: Prob = 0.05
-    epsilon_decay_fraction: Annotated[float, Field(gt=0, le=1)] = 0.6
+    epsilon_decay_fraction: Annotated[float, Field(gt=0)] = 0.6
+    """ε reaches epsilon_min after this fraction of the run; above 1, not within the run (a
+    short run that keeps a longer run's schedule: ``same_schedules``)."""
     epsilon_schedule: Literal["exponential", "linear", "constant"] = "exponential"
     schedule_clock: Literal["episodes", "arrivals"] = "episodes"
     """Ours: 'arrivals' counts the α and ε schedules in episodes that reached home."""
@@ -181,11 +183,12 @@ class AblationParams(Strict):
 
 def same_schedules(v: Variant, episodes: int, reference: int) -> Variant:
     """``v`` for a run of ``episodes`` with the ε and Boyan α schedules of a ``reference``-episode
-    run, in absolute episodes: the fractions are rescaled (ε decay capped at the whole run)."""
+    run, in absolute episodes: the fractions are rescaled, so a run shorter than the ε decay ends
+    with ε still falling, where the reference run is at that episode."""
     scale = reference / episodes
     agent = v.agent.model_copy(
         update={
-            "epsilon_decay_fraction": min(1.0, v.agent.epsilon_decay_fraction * scale),
+            "epsilon_decay_fraction": v.agent.epsilon_decay_fraction * scale,
             "n0": v.agent.n0 * scale,
         }
     )
