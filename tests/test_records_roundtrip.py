@@ -172,3 +172,33 @@ def test_run_layout_one_file_per_episode(tmp_path: Path) -> None:
         (t, e) for t in (0, 1) for e in (0, 1, 2)
     ]
     assert all(len(e) == 3 for e in eps)
+
+
+def test_log_time_is_simulated_so_a_rerun_writes_the_same_bytes(tmp_path: Path) -> None:
+    """Same steps, same file: log_time is step × step_period, and no wall-clock metadata."""
+    from mcap.reader import make_reader
+
+    meta = dataclasses.replace(META, step_period=0.5)
+    steps = small_steps(12)
+    paths = []
+    for name in ("a", "b"):
+        with EpisodeWriter(tmp_path / f"{name}.mcap", meta, trial=2, episode=5) as w:
+            for s in steps:
+                w.write_step(s)
+        paths.append(tmp_path / f"{name}.mcap")
+    a, b = (p.read_bytes() for p in paths)
+    assert a == b
+    with open(paths[0], "rb") as f:
+        times = {
+            (m.sequence, m.log_time, m.publish_time) for _, _, m in make_reader(f).iter_messages()
+        }
+    assert times == {(s.step, s.step * 500_000_000, s.step * 500_000_000) for s in steps}
+    assert read_meta(paths[0]).step_period == 0.5
+
+
+def test_a_step_period_that_is_not_positive_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(RecordError, match="step_period"):
+        EpisodeWriter(
+            tmp_path / "z.mcap", dataclasses.replace(META, step_period=0.0), trial=0, episode=0
+        )
+    assert not list(tmp_path.iterdir())  # nothing left behind

@@ -152,6 +152,7 @@ def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
                 params=spec.params,
                 seed=p.seed,
                 arena={**arena, "start": {"x": pose[0], "y": pose[1], "yaw": pose[2]}},
+                step_period=x.world.actions.control_period,
             )
             recorder = RunRecorder(Path(spec.out) / "logs" / policy, episode_meta, **spec.log)
             obs, info = env.reset(options={"pose": pose})

@@ -153,7 +153,12 @@ def run_trial(
     # ---- set-up: world, stored views, vision, reward, learner --------------------------
     x = spec.experiment(spec.episodes, spec.seed, spec.max_episode_steps, learn_sigma=True)
     world, views, vision, agent, env = x.world, x.views, x.vision, x.agent, x.env
-    run_meta = RunMeta(params=spec.params, seed=spec.seed, arena=x.arena)
+    run_meta = RunMeta(
+        params=spec.params,
+        seed=spec.seed,
+        arena=x.arena,
+        step_period=world.actions.control_period,
+    )
     recorder = RunRecorder(Path(spec.out) / "logs", run_meta, **spec.log)
 
     # ---- resume from the last finished episode -----------------------------------------

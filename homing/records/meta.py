@@ -83,8 +83,11 @@ class RunMeta:
     arena: Mapping[str, Any] | None = None
     """Layout for replay: keys arena.size, objects, home, stored_views, thresholds."""
     actions: Sequence[str] = ACTIONS
+    step_period: float = 1.0
+    """Simulated seconds per step (the control period). A step's ``log_time`` is its simulated
+    time, step × step_period, not the wall clock, so a re-run writes the same bytes."""
 
-    def run_record(self, trial: int, episode: int, created: str) -> dict[str, str]:
+    def run_record(self, trial: int, episode: int) -> dict[str, str]:
         """The ``homing.run`` metadata record (string → string)."""
         return {
             "schema_version": SCHEMA_VERSION,
@@ -95,7 +98,7 @@ class RunMeta:
             "actions": canonical_json(list(self.actions)),
             "trial": str(trial),
             "episode": str(episode),
-            "created": created,
+            "step_period": repr(float(self.step_period)),
         }
 
 
@@ -111,7 +114,8 @@ class EpisodeMeta:
     params: dict[str, Any]
     params_sha256: str
     actions: tuple[str, ...]
-    created: str
+    step_period: float
+    """Simulated seconds per step: log_time = step × step_period (1.0 in logs without it)."""
     arena: dict[str, Any] | None
     complete: bool
     """True when the writer closed the episode normally (and renamed the ``.part`` file)."""
@@ -147,7 +151,7 @@ def decode_meta(path: Path, records: Mapping[str, Mapping[str, str]]) -> Episode
         params=json.loads(run.get("params", "{}")),
         params_sha256=run.get("params_sha256", ""),
         actions=tuple(json.loads(run.get("actions", json.dumps(ACTIONS)))),
-        created=run.get("created", ""),
+        step_period=float(run.get("step_period", 1.0)),
         arena=json.loads(arena) if arena else None,
         complete=complete,
         steps=opt("steps", int),

@@ -1,6 +1,6 @@
 """Write one episode to one MCAP file, crash-safely.
 
-Per step three messages share ``sequence = step`` and ``log_time`` (wall clock, ns):
+Per step three messages share ``sequence = step`` and ``log_time`` (simulated time, ns):
 ``/camera/image`` (foxglove.CompressedImage, JPEG), ``/robot/pose`` (foxglove.PoseInFrame)
 and ``/step`` (homing.Step). The file is written as ``<name>.mcap.part`` and renamed to
 ``<name>.mcap`` only after a normal close, so a finished name always means a finished file.
@@ -8,10 +8,8 @@ and ``/step`` (homing.Step). The file is written as ``<name>.mcap.part`` and ren
 
 from __future__ import annotations
 
-import datetime as dt
 import math
 import os
-import time
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -148,6 +146,10 @@ class EpisodeWriter:
             raise RecordError(f"phi_dtype must be one of {sorted(dtypes)}, got {phi_dtype!r}")
         if meta.arena is not None:
             check_arena(meta.arena)
+        if not (math.isfinite(meta.step_period) and meta.step_period > 0):
+            raise RecordError(
+                f"step_period must be a positive number of seconds, got {meta.step_period!r}"
+            )
         self.meta, self.trial, self.episode = meta, int(trial), int(episode)
         self.jpeg_quality = int(jpeg_quality)
         self._phi_np = np.dtype(phi_dtype).newbyteorder("<")
@@ -175,8 +177,7 @@ class EpisodeWriter:
     def _start(self, chunk_size: int) -> None:
         w = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         w.start(profile="", library=f"homing.records/{project_version()}")
-        created = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
-        run = self.meta.run_record(self.trial, self.episode, created)
+        run = self.meta.run_record(self.trial, self.episode)
         run.update(jpeg_quality=str(self.jpeg_quality), phi_dtype=self._phi_np.name)
         # Metadata goes straight to the file (not into a chunk), so even a torn file has it.
         w.add_metadata(META_RUN, run)
@@ -237,8 +238,9 @@ class EpisodeWriter:
             phi=phi.astype(self._phi_np, copy=False).tobytes(),
             phi_dtype=self._phi_code,
         )
-        # Wall clock, but never backwards: readers and Rerun sort by log_time.
-        t = max(time.time_ns(), self._last_time)
+        # Simulated time, so the same run writes the same bytes; never backwards: readers and
+        # Rerun sort by log_time.
+        t = max(round(int(rec.step) * self.meta.step_period * 1e9), self._last_time)
         self._last_time = t
         seq = int(rec.step)
         if rec.image is not None:
