@@ -43,7 +43,7 @@ world:
       Right_Forward: [4.0, 1.0]
       Go_Forward: [4.0, 4.0]
     control_period: 0.5            # ours: seconds each action is held
-    physics_timestep: 0.02         # ours: PhysX step, 25 per control period
+    physics_timestep: 0.05         # ours: PhysX step, 10 per control period
   home: {x: 0.85, y: 0.72, yaw_deg: 45.0}       # ours: the home point the stored views face
   start: {x: 0.20, y: 0.25, yaw_deg: -135.0}    # ours: training start, home not in view (section V)
   max_episode_steps: 1000          # ours: step limit that truncates an episode

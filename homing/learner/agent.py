@@ -175,7 +175,6 @@ class SarsaLambda:
             raise RuntimeError("end_episode() before starting a new episode")
         self._in_episode = True
         self._reset_episode_counters()
-        self._alpha_ep, self._epsilon_ep = self.alpha, self.epsilon
         self.traces.fill(0.0)  # Fig. 3: e₀(a) = 0 each episode
         self._x = self.centring(phi0, update=True)
         q = self.theta @ self._x

@@ -148,7 +148,7 @@ class CameraConfig(Strict):
     """Offset of the optical centre ahead of the robot's centre."""
     near: Positive = 0.005
     far: Positive = 5.0
-    shader: Literal["default", "minimal"] = "default"
+    shader: Literal["default", "minimal"] = "minimal"
     """SAPIEN's camera shader. 'minimal' (no image-based lighting) renders about 2x faster; with
     its empty background filled as the default shader fills it, its images match the default's
     except for a few edge pixels (README, Speed)."""
@@ -164,7 +164,7 @@ class ActionsConfig(Strict):
 
     wheel_speeds: dict[str, Annotated[list[float], Field(min_length=2, max_length=2)]]
     control_period: Positive = 0.5
-    physics_timestep: Positive = 0.02
+    physics_timestep: Positive = 0.05
 
     @pydantic.field_validator("wheel_speeds")
     @classmethod

@@ -45,11 +45,15 @@ class World:
         self.cfg = cfg
         self.scene = _new_scene(cfg.actions.physics_timestep)
         build_arena(self.scene, cfg)
-        sapien.render.set_camera_shader_dir(cfg.camera.shader)  # read when a camera is made
+        # Both are read when a camera is made. 8-bit colour comes out of the renderer already
+        # rounded as we would round it, and reading it back costs 0.6 ms less than floats.
+        sapien.render.set_camera_shader_dir(cfg.camera.shader)
+        sapien.render.set_picture_format("Color", "r8g8b8a8unorm")
         self.robot = Khepera.build(self.scene, cfg.robot, cfg.camera, cfg.contact_friction)
         # The default shader paints empty background as the ambient light, gamma-encoded
         # (2.2); the minimal shader leaves it black (alpha 0), so it is filled here.
-        self._background = np.float32(cfg.light.ambient) ** np.float32(1 / 2.2)
+        ambient = np.float32(cfg.light.ambient) ** np.float32(1 / 2.2)
+        self._background = (ambient * 255.0 + 0.5).astype(np.uint8)
         self.place(cfg.start.x, cfg.start.y, cfg.start.yaw)
 
     def place(self, x: float, y: float, yaw: float) -> None:
@@ -72,11 +76,11 @@ class World:
         self.scene.update_render()
         cam = self.robot.camera
         cam.take_picture()
-        rgba = cam.get_picture("Color")  # float32 in [0, 1]
+        rgba = cam.get_picture("Color")  # uint8 (set_picture_format above)
         rgb = cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)  # a contiguous copy, 2x numpy's speed
         if self.cfg.camera.shader == "minimal":
             rgb[rgba[..., 3] == 0] = self._background
-        return (rgb * 255.0 + 0.5).astype(np.uint8)
+        return rgb
 
     def pose(self) -> tuple[float, float, float]:
         return self.robot.pose()
