@@ -29,6 +29,8 @@ world:
     height: 0.030
     wheel_radius: 0.0075           # Webots Khepera model
     axle: 0.052                    # Webots Khepera model
+    free_turning: true             # ours: walls slow the body's sliding, not its turning (the wheels
+                                   #   set the heading); false: friction also resists turns (sessions 1-6)
   camera:                          # ours: the paper gives neither size nor field of view
     width: 160
     height: 120
@@ -47,8 +49,9 @@ world:
   home: {x: 0.85, y: 0.72, yaw_deg: 45.0}       # ours: the home point the stored views face
   start: {x: 0.20, y: 0.25, yaw_deg: -135.0}    # ours: training start, home not in view (section V)
   max_episode_steps: 1000          # ours: step limit that truncates an episode
-  contact_friction: 0.3            # ours (PhysX's default): robot against walls and objects;
-                                   #   0 frees turns pressed into a corner but learned worse
+  contact_friction: 0.3            # ours (PhysX's default): robot against walls and objects; it
+                                   #   slows sliding along them (0: the robot slid along the walls
+                                   #   for whole episodes and learned worse, sessions 4-5)
 
 snapshots:                         # section IV-B: m stored views, same distance, different angles
   m: 7                             # ours (section V: m = 3, "normally m >= 3"); the paper's three

@@ -94,28 +94,33 @@ def test_a_planned_shortest_path_replays_in_physx(env, world_cfg):
     assert info["pose"][2] == pytest.approx(plan.path[-1][2], abs=1e-2)
 
 
-@pytest.mark.parametrize("friction, free", [(0.0, True), (0.3, False)])
-def test_a_turn_pressed_into_a_corner_turns_only_without_contact_friction(
-    world_cfg, friction, free
+@pytest.mark.parametrize(
+    "free_turning, friction, free", [(True, 0.3, True), (False, 0.0, True), (False, 0.3, False)]
+)
+def test_a_turn_pressed_into_a_corner_is_pinned_only_by_friction_on_the_turn(
+    world_cfg, free_turning, friction, free
 ):
-    """World.contact_friction 0 (ours) lets the robot turn out of a corner it drives into;
-    with PhysX's default friction the same turns are pinned (the trap seen in training)."""
+    """robot.free_turning (ours) lets the robot turn out of a corner it drives into, with
+    friction on; without it only frictionless contacts do, and PhysX's default friction pins
+    the same turns (the trap seen in training, sessions 2-7)."""
     from homing.sim.world import World
 
-    world = World(world_cfg.model_copy(update={"contact_friction": friction}))
+    robot = world_cfg.robot.model_copy(update={"free_turning": free_turning})
+    world = World(world_cfg.model_copy(update={"contact_friction": friction, "robot": robot}))
     sx, sy = world_cfg.arena.size
     radius = world_cfg.robot.diameter / 2
     world.place(sx - radius - 0.015, sy - radius - 0.015, math.radians(45))  # facing the corner
     for _ in range(6):  # drive into it
         world.act(GO)
-    _, _, yaw0 = world.pose()
+    x0, y0, yaw0 = world.pose()
     turns = 15
     for _ in range(turns):
         world.act(LEFT)
-    _, _, yaw = world.pose()
+    x, y, yaw = world.pose()
     turned = math.degrees((yaw - yaw0) % (2 * math.pi))
     expected = turns * math.degrees(expected_motion(world_cfg, LEFT)[1])
     if free:
         assert turned > 0.8 * expected
     else:
         assert turned < 0.5 * expected
+    assert x < sx - radius + 1e-3 and y < sy - radius + 1e-3  # and the walls still hold it

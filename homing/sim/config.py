@@ -134,6 +134,10 @@ class RobotConfig(Strict):
     wheel_radius: Positive = 0.0075
     axle: Positive = 0.052
     colour: Colour = [0.2, 0.2, 0.22]
+    free_turning: bool = True
+    """The wheels set the heading: a wall or object stops and slows the body's sliding but not
+    its turning. False leaves the turn to PhysX's contact friction too, which pressed against
+    a wall lets 6 turning actions turn 17 deg instead of 74, and 6 deg in a corner."""
 
 
 class CameraConfig(Strict):

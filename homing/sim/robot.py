@@ -4,9 +4,9 @@ The body is one dynamic PhysX rigid body whose height and tilt are locked (it ca
 slide on the floor and turn about z), with gravity off and no floor collider. Before every
 physics step its planar velocity is set from the two wheel speeds by differential-drive
 kinematics; PhysX contacts then stop it at walls and objects instead of letting it pass
-through, be teleported or tip over; with no contact friction (``world.contact_friction``)
-it slides along them and can turn while pressed against them. A wheeled articulation would add
-wheel-floor friction, which the paper's discrete actions do not need.
+through, be teleported or tip over; contact friction (``world.contact_friction``) slows its
+sliding along them, and, unless ``robot.free_turning``, its turning too. A wheeled
+articulation would add wheel-floor friction, which the paper's discrete actions do not need.
 """
 
 from __future__ import annotations
@@ -62,6 +62,12 @@ class Khepera:
         body.set_linear_damping(0.0)
         body.set_angular_damping(0.0)
         body.set_sleep_threshold(0.0)  # a sleeping body ignores the velocities we set
+        if cfg.free_turning:
+            # Contact friction acts on the body's spin through its z inertia; made huge, the
+            # friction can no longer slow the turn the wheels command (velocities are set
+            # before every physics step, so inertia matters only for how contacts push).
+            ixx, iyy, izz = body.inertia
+            body.set_inertia(np.array([ixx, iyy, izz * 1e6], dtype=np.float32))
         mount = sapien.Pose([cam.mount_forward, 0.0, cam.mount_height - h / 2])
         camera = scene.add_mounted_camera(
             "camera", entity, mount, cam.width, cam.height, cam.fovy, cam.near, cam.far
