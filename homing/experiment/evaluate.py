@@ -137,6 +137,7 @@ def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
     p = EvaluateParams.model_validate(spec.evaluate)
     x = spec.experiment(spec.episodes_trained, 0, p.max_episode_steps, learn_sigma=False)
     views, vision, agent, env, arena = x.views, x.vision, x.agent, x.env, x.arena
+    step_period = x.world.actions.control_period  # the logs' clock (x is reused below)
     load_checkpoint(Path(spec.checkpoint), agent, vision)  # θ, centring and σ as trained
     # The paper's final policy: ε-greedy + Gibbs at the ε of the last training episode.
     cfg = agent.config
@@ -152,7 +153,7 @@ def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
                 params=spec.params,
                 seed=p.seed,
                 arena={**arena, "start": {"x": pose[0], "y": pose[1], "yaw": pose[2]}},
-                step_period=x.world.actions.control_period,
+                step_period=step_period,
             )
             recorder = RunRecorder(Path(spec.out) / "logs" / policy, episode_meta, **spec.log)
             obs, info = env.reset(options={"pose": pose})
