@@ -23,6 +23,7 @@ from homing.experiment.train import (
     CHECKPOINT,
     episodes_done,
     prepare_run_dir,
+    remove_stale_runs,
     run_trial,
     trial_dir,
     trial_specs,
@@ -46,6 +47,9 @@ def main() -> None:
     train = validate(TrainParams, inputs.params.get("train"), "train")
     budget = {"seeds": ab.seeds, "episodes": ab.episodes, "max_episode_steps": ab.max_episode_steps}
 
+    if args.out.is_dir():
+        for stale in remove_stale_runs(args.out, ab.variants):
+            print(f"ablation: removed {stale}, a variant no longer in params.yaml")
     specs, done = [], 0
     for name in ab.variants:
         out = args.out / name

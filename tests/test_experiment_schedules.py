@@ -1,4 +1,4 @@
-"""The ablation's short trials keep the train stage's schedules in absolute episodes."""
+"""The ablation stage's set-up: schedules in absolute episodes, only current variants kept."""
 
 from __future__ import annotations
 
@@ -33,3 +33,18 @@ def test_a_short_run_has_the_reference_runs_alpha_and_epsilon_episode_by_episode
         )
     if episodes < a.epsilon_decay_fraction * reference:  # the short run ends with ε still falling
         assert eps(short, episodes, episodes) > 1.5 * a.epsilon_min
+
+
+def test_the_ablation_output_keeps_only_the_variants_it_runs(tmp_path):
+    """A renamed variant's old trials must not linger in the persisted output (session 6's
+    paper_init stayed in data/ablation after it became zero_init)."""
+    from homing.experiment.train import remove_stale_runs
+
+    for name in ("ours", "zero_init", "paper_init"):
+        (tmp_path / name / "logs").mkdir(parents=True)
+        (tmp_path / name / "run.json").write_text("{}")
+    (tmp_path / "notes.txt").write_text("not a run")
+    removed = remove_stale_runs(tmp_path, ["ours", "zero_init"])
+    assert removed == [tmp_path / "paper_init"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt", "ours", "zero_init"]
+    assert (tmp_path / "ours" / "run.json").exists()

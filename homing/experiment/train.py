@@ -233,6 +233,15 @@ def prepare_run_dir(out: Path, fingerprint: str) -> bool:
     return False
 
 
+def remove_stale_runs(root: Path, keep: list[str]) -> list[Path]:
+    """Delete the run directories under ``root`` not named in ``keep`` (a renamed or dropped
+    variant); returns them. A persisted output then holds only what its stage writes now."""
+    stale = [d for d in sorted(root.iterdir()) if d.is_dir() and d.name not in keep]
+    for d in stale:
+        shutil.rmtree(d)
+    return stale
+
+
 def run_trials(specs: list[TrialSpec], workers: int, desc: str = "train") -> dict[int, list[dict]]:
     """Run trials in ``workers`` processes (in this process if 1), with progress bars."""
     total = sum(s.episodes for s in specs)
