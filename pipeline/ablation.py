@@ -47,9 +47,8 @@ def main() -> None:
     train = validate(TrainParams, inputs.params.get("train"), "train")
     budget = {"seeds": ab.seeds, "episodes": ab.episodes, "max_episode_steps": ab.max_episode_steps}
 
-    if args.out.is_dir():
-        for stale in remove_stale_runs(args.out, ab.variants):
-            print(f"ablation: removed {stale}, a variant no longer in params.yaml")
+    for stale in remove_stale_runs(args.out, ab.variants):
+        print(f"ablation: removed {stale}, a variant no longer in params.yaml")
     specs, done = [], 0
     for name in ab.variants:
         out = args.out / name

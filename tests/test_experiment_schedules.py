@@ -48,3 +48,4 @@ def test_the_ablation_output_keeps_only_the_variants_it_runs(tmp_path):
     assert removed == [tmp_path / "paper_init"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt", "ours", "zero_init"]
     assert (tmp_path / "ours" / "run.json").exists()
+    assert remove_stale_runs(tmp_path / "absent", ["ours"]) == []  # a first run has no output yet

@@ -112,7 +112,7 @@ def test_a_turn_pressed_into_a_corner_is_pinned_only_by_friction_on_the_turn(
     world.place(sx - radius - 0.015, sy - radius - 0.015, math.radians(45))  # facing the corner
     for _ in range(6):  # drive into it
         world.act(GO)
-    x0, y0, yaw0 = world.pose()
+    _, _, yaw0 = world.pose()
     turns = 15
     for _ in range(turns):
         world.act(LEFT)

@@ -236,6 +236,8 @@ def prepare_run_dir(out: Path, fingerprint: str) -> bool:
 def remove_stale_runs(root: Path, keep: list[str]) -> list[Path]:
     """Delete the run directories under ``root`` not named in ``keep`` (a renamed or dropped
     variant); returns them. A persisted output then holds only what its stage writes now."""
+    if not root.is_dir():
+        return []
     stale = [d for d in sorted(root.iterdir()) if d.is_dir() and d.name not in keep]
     for d in stale:
         shutil.rmtree(d)
