@@ -37,8 +37,9 @@ world:
     hfov_deg: 60.0
     mount_height: 0.04
     mount_forward: 0.02
-    shader: minimal                # ours: SAPIEN's minimal shader, same frames as 'default' (bar edge
-                                   #   pixels) in half the render time (README, "Speed")
+    shader: minimal_one_pass       # ours: SAPIEN's minimal shader (same frames as 'default' bar edge
+                                   #   pixels, in half its render time), drawn in one pass: the
+                                   #   same frames bit for bit, 0.5 ms less a picture (README, "Speed")
   actions:                         # section IV-D: fixed pairs of low wheel speeds (values ours)
     wheel_speeds:                  # [left, right] in rad/s
       Left_Forward: [1.0, 4.0]     # turns 12.4 deg while moving 9.4 mm

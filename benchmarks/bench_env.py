@@ -81,6 +81,38 @@ def main() -> None:
     print(f"  overhead ratio      {e / b:7.3f}  (target <= 1.2)")
     print(f"  first picture       {firsts[0]:7.2f} s   (a process's first World)")
     print(f"                      {firsts[1]:7.2f} s   (a later World of the same process)")
+    env.close()
+    print("render + read-back, same 40 poses, per world.camera.shader")
+    for shader, ms in render_times(cfg).items():
+        print(f"  {shader:<19} {ms:7.3f} ms")
+
+
+def render_times(cfg: WorldConfig, n_poses: int = 40, repeats: int = 10) -> dict[str, float]:
+    """Mean ``World.render`` time of each shader over the same random free poses."""
+    from homing.sim.world import World
+
+    rng = np.random.default_rng(1)
+    times = {}
+    for shader in ("default", "minimal", "minimal_one_pass"):
+        camera = cfg.camera.model_copy(update={"shader": shader})
+        world = World(cfg.model_copy(update={"camera": camera}))
+        world.render()  # compiles the pack
+        poses = []
+        while len(poses) < n_poses:
+            x, y = rng.uniform(0.05, 1.1), rng.uniform(0.05, 0.95)
+            if not cfg.pose_problem(x, y):
+                poses.append((x, y, rng.uniform(-np.pi, np.pi)))
+        rng = np.random.default_rng(1)  # the next shader sees the same poses
+        t = 0.0
+        for pose in poses:
+            world.place(*pose)
+            t0 = time.perf_counter()
+            for _ in range(repeats):
+                world.render()
+            t += time.perf_counter() - t0
+        times[shader] = t / (n_poses * repeats) * 1e3
+        del world
+    return times
 
 
 if __name__ == "__main__":

@@ -6,9 +6,11 @@ import hashlib
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import pytest
 from gymnasium.utils.env_checker import check_env
 
 from homing.sim import ENV_ID
@@ -99,16 +101,17 @@ def test_image_hash_is_not_trivial(env):
     assert hashlib.sha256(a.tobytes()).digest() != hashlib.sha256(b.tobytes()).digest()
 
 
+def shaded(world_cfg, shader: str):
+    return world_cfg.model_copy(
+        update={"camera": world_cfg.camera.model_copy(update={"shader": shader})}
+    )
+
+
 def test_minimal_shader_renders_the_default_shaders_images(world_cfg):
     """The faster shader must not change what the robot sees (up to a few edge pixels)."""
     from homing.sim.world import World
 
-    def shaded(shader: str):
-        return world_cfg.model_copy(
-            update={"camera": world_cfg.camera.model_copy(update={"shader": shader})}
-        )
-
-    worlds = World(shaded("default")), World(shaded("minimal"))
+    worlds = World(shaded(world_cfg, "default")), World(shaded(world_cfg, "minimal"))
     poses = [(0.2, 0.25, -2.36), (0.85, 0.6, 0.79), (0.3, 0.8, -0.5), (1.0, 0.3, 2.0)]
     frames = []
     for w in worlds:
@@ -118,3 +121,31 @@ def test_minimal_shader_renders_the_default_shaders_images(world_cfg):
     assert (default == grey).all(axis=-1).mean() > 0.01  # these views show some of it...
     differing = (default != fast).any(axis=-1).mean()
     assert differing < 1e-3  # ...and the minimal shader's frames fill it alike
+
+
+def test_the_one_pass_shader_renders_the_minimal_shaders_frames_bit_for_bit(world_cfg):
+    """Dropping the composite pass is a speed change only: every pixel, background too."""
+    from homing.sim.world import World
+
+    worlds = World(shaded(world_cfg, "minimal")), World(shaded(world_cfg, "minimal_one_pass"))
+    rng = np.random.default_rng(5)
+    poses = [(0.2, 0.25, -2.36), (0.85, 0.6, 0.79), (0.3, 0.8, -0.5), (0.6, 0.5, 3.1)]
+    poses += [(rng.uniform(0.1, 0.7), rng.uniform(0.1, 0.6), rng.uniform(-3, 3)) for _ in range(8)]
+    two, one = (np.stack([(w.place(*p), w.render())[1] for p in poses]) for w in worlds)
+    background = (two == worlds[0]._background).all(axis=-1)
+    assert 0.01 < background.mean() < 0.5  # the views show both the scene and empty background
+    assert np.array_equal(one, two)
+
+
+def test_the_one_pass_shader_refuses_a_minimal_shader_it_was_not_written_for():
+    import sapien
+
+    from homing.errors import SimError
+    from homing.sim.shaders import one_pass_gbuffer
+
+    minimal = (Path(sapien.__file__).parent / "vulkan_shader/minimal/gbuffer.frag").read_text()
+    one_pass = one_pass_gbuffer(minimal)
+    assert "outColorRaw" not in one_pass and "outPositionSegmentation" not in one_pass
+    assert one_pass.count("outColor") == 2  # declared and written
+    with pytest.raises(SimError, match="world.camera.shader: minimal"):
+        one_pass_gbuffer(minimal.replace("outColorRaw", "outColour"))

@@ -152,10 +152,11 @@ class CameraConfig(Strict):
     """Offset of the optical centre ahead of the robot's centre."""
     near: Positive = 0.005
     far: Positive = 5.0
-    shader: Literal["default", "minimal"] = "minimal"
-    """SAPIEN's camera shader. 'minimal' (no image-based lighting) renders about 2x faster; with
-    its empty background filled as the default shader fills it, its images match the default's
-    except for a few edge pixels (README, Speed)."""
+    shader: Literal["default", "minimal", "minimal_one_pass"] = "minimal_one_pass"
+    """SAPIEN's camera shader. 'minimal' (no image-based lighting) renders about 2x faster than
+    'default'; with its empty background filled as the default shader fills it, its images
+    match the default's except for a few edge pixels. 'minimal_one_pass' renders the minimal
+    shader's frames bit for bit without its composite pass (homing.sim.shaders; README, Speed)."""
 
     @property
     def fovy(self) -> float:

@@ -14,6 +14,7 @@ from homing.errors import SimError
 from homing.sim.config import WorldConfig
 from homing.sim.robot import Khepera
 from homing.sim.scene import build_arena
+from homing.sim.shaders import shader_dir
 
 SETUP_HINT = "run 'make setup' (it installs Mesa's lavapipe >= 24.3 for CPU rendering)"
 
@@ -47,13 +48,15 @@ class World:
         build_arena(self.scene, cfg)
         # Both are read when a camera is made. 8-bit colour comes out of the renderer already
         # rounded as we would round it, and reading it back costs 0.6 ms less than floats.
-        sapien.render.set_camera_shader_dir(cfg.camera.shader)
+        sapien.render.set_camera_shader_dir(shader_dir(cfg.camera.shader))
         sapien.render.set_picture_format("Color", "r8g8b8a8unorm")
         self.robot = Khepera.build(self.scene, cfg.robot, cfg.camera, cfg.contact_friction)
         # The default shader paints empty background as the ambient light, gamma-encoded
-        # (2.2); the minimal shader leaves it black (alpha 0), so it is filled here.
+        # (2.2); the minimal shaders leave it black (alpha 0), so it is filled here.
         ambient = np.float32(cfg.light.ambient) ** np.float32(1 / 2.2)
         self._background = (ambient * 255.0 + 0.5).astype(np.uint8)
+        shape = (cfg.camera.height, cfg.camera.width, 3)
+        self._background_image = np.ascontiguousarray(np.broadcast_to(self._background, shape))
         self.place(cfg.start.x, cfg.start.y, cfg.start.yaw)
 
     def place(self, x: float, y: float, yaw: float) -> None:
@@ -78,8 +81,9 @@ class World:
         cam.take_picture()
         rgba = cam.get_picture("Color")  # uint8 (set_picture_format above)
         rgb = cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)  # a contiguous copy, 2x numpy's speed
-        if self.cfg.camera.shader == "minimal":
-            rgb[rgba[..., 3] == 0] = self._background
+        if self.cfg.camera.shader != "default":  # OpenCV's masked copy: 10x numpy's mask
+            empty = cv2.compare(rgba[..., 3], 0, cv2.CMP_EQ)
+            cv2.copyTo(self._background_image, empty, rgb)
         return rgb
 
     def pose(self) -> tuple[float, float, float]:
