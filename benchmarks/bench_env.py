@@ -1,12 +1,14 @@
 """Env steps per second at the default resolution, against bare SAPIEN physics + render.
 
-    .venv/bin/python benchmarks/bench_env.py [--steps N]
+    .venv/bin/python benchmarks/bench_env.py [--rounds N]
 
 "bare" is what any SAPIEN program pays for one control period: the same number of PhysX
 steps on the same scene, then one render and read-back of the camera picture. The env's
-overhead is the ratio of the two (target: at most 1.2). "first picture" is the one-off cost of
-a process's first World (lavapipe builds the renderer's shared resources) and of a later one,
-built after the first was dropped (homing.sim.world keeps those resources for the process).
+overhead is the ratio of the two (target: at most 1.2), taken round by round: env and bare
+run the same 100 actions back to back, and the median of the rounds' ratios is reported.
+"first picture" is the one-off cost of a process's first World (lavapipe builds the
+renderer's shared resources) and of a later one, built after the first was dropped
+(homing.sim.world keeps those resources for the process).
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ def timed(fn, n: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=400)
+    parser.add_argument("--rounds", type=int, default=30)
     parser.add_argument("--params", default="params.yaml")
     args = parser.parse_args()
 
@@ -52,33 +54,38 @@ def main() -> None:
         firsts.append(time.perf_counter() - t0)
         del env
     env = HomingEnv(config=cfg)
-    actions = np.random.default_rng(0).integers(0, 3, args.steps)
+    actions = np.random.default_rng(0).integers(0, 3, 100)
     env.reset(seed=0)
     for _ in range(20):  # warm up: shader compilation, texture upload
         env.step(2)
 
     def env_step(i: int) -> None:
-        if i % 100 == 0:  # keep the robot in the open, as in training
+        if i == 0:  # every round starts in the open, as training mostly runs
             env.reset(options={"pose": (0.3, 0.5, 0.0)})
         env.step(int(actions[i]))
 
     def bare(i: int) -> None:
-        if i % 100 == 0:
+        if i == 0:
             env.world.place(0.3, 0.5, 0.0)
         env.world.robot.drive(*cfg.actions.wheels(int(actions[i])))
         bare_step(env)
 
-    # Interleave rounds so that both see the same machine load.
+    # Short rounds, each of the env and then bare on the same 100 actions from the same pose:
+    # a pair sees the same machine load, so the median of the pairs' ratios is the overhead
+    # (this VM's speed drifts by 10-20 % within a minute, more than the overhead itself).
     t_env, t_bare = [], []
-    for _ in range(3):
-        t_env.append(timed(env_step, args.steps))
-        t_bare.append(timed(bare, args.steps))
+    for _ in range(args.rounds):
+        t_env.append(timed(env_step, 100))
+        t_bare.append(timed(bare, 100))
     e, b = min(t_env), min(t_bare)
+    ratios = np.array(t_env) / np.array(t_bare)
+    q25, ratio, q75 = np.percentile(ratios, [25, 50, 75])
     cam = cfg.camera
     print(f"env ({cam.width}x{cam.height}, {cfg.actions.substeps} physics steps per action)")
     print(f"  env.step            {e * 1e3:7.3f} ms  ({1 / e:6.1f} steps/s)")
     print(f"  bare physics+render {b * 1e3:7.3f} ms  ({1 / b:6.1f} steps/s)")
-    print(f"  overhead ratio      {e / b:7.3f}  (target <= 1.2)")
+    print(f"  overhead ratio      {ratio:7.3f}  (target <= 1.2; the median of {args.rounds} paired")
+    print(f"                               rounds' ratios, quartiles {q25:.3f}-{q75:.3f})")
     print(f"  first picture       {firsts[0]:7.2f} s   (a process's first World)")
     print(f"                      {firsts[1]:7.2f} s   (a later World of the same process)")
     env.close()
