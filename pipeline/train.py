@@ -43,11 +43,11 @@ def main() -> None:
     )
     per_trial = run_trials(specs, train.workers, desc=f"train[{train.config}]")
 
-    world = inputs.world
-    best = shortest_path(
-        world, (world.start.x, world.start.y, world.start.yaw), inputs.view_poses(chosen)
-    )
-    result = summary.run_summary(per_trial, best.steps)
+    world, near = inputs.world, inputs.thresholds["near"]
+    start, views = (world.start.x, world.start.y, world.start.yaw), inputs.view_poses(chosen)
+    best = shortest_path(world, start, views)
+    fewest = shortest_path(world, start, views, near["radius_m"], near["heading_deg"])
+    result = summary.run_summary(per_trial, best.steps, fewest.steps)
     result["config"] = train.config
     args.metrics.parent.mkdir(parents=True, exist_ok=True)
     args.metrics.write_text(json.dumps(result, indent=2) + "\n")

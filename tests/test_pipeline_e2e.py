@@ -71,6 +71,7 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     assert th["psi_prime"] > 0
     train = json.loads((d / "metrics/train.json").read_text())
     assert train["n_trials"] == 2 and train["shortest_path_steps"] > 0
+    assert 0 < train["fewest_steps_home"] <= train["shortest_path_steps"]
     logs = sorted((d / "train/logs").rglob("*.mcap"))
     assert len(logs) == 2 * 3
     from homing.records import read_episode

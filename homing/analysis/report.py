@@ -17,6 +17,19 @@ def _num(x: float | None, fmt: str = ".0f") -> str:
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
 
+def _possible(train: dict, w: int) -> str:
+    """Why some trials cannot pass the convergence test at all (when it is so)."""
+    fewest, n = train.get("fewest_steps_home"), train["n_trials"]
+    possible = train.get("convergence_possible_trials", n)
+    if fewest is None or possible == n:
+        return ""
+    return (
+        f" (possible at all in {possible}/{n}: no route from the training start gets within "
+        f"the calibrated reach of the termination in fewer than {fewest} actions, so a trial "
+        f"whose first {w} episodes averaged under {3 * fewest} steps cannot pass)"
+    )
+
+
 def render(train: dict, evaluate: dict, thresholds: dict, sigma: dict, meta: dict) -> str:
     """The report as Markdown (figures are linked relative to data/)."""
     n = train["n_trials"]
@@ -62,7 +75,8 @@ def render(train: dict, evaluate: dict, thresholds: dict, sigma: dict, meta: dic
         "",
         "| target | measured | met |",
         "|---|---|---|",
-        f"| every trial converges | {train['converged_trials']}/{n} | {_yes(train['converged_trials'] == n)} |",
+        f"| every trial converges | {train['converged_trials']}/{n}{_possible(train, w)} | "
+        f"{_yes(train['converged_trials'] == n)} |",
         f"| the final policy reaches home from the training start in at least 7 of 8 trials | "
         f"{f.get('training_start_successes', '–')}/{n} (greedy {g.get('training_start_successes', '–')}/{n}) | "
         f"{_yes(f.get('training_start_successes', 0) >= math.ceil(7 * n / 8))} |",
@@ -91,13 +105,14 @@ def render(train: dict, evaluate: dict, thresholds: dict, sigma: dict, meta: dic
         "",
         "![Fig. 6 d-f](figures/fig6_routes.png)",
         "",
-        "| trial | first mean steps | last mean steps | converged | home rate, last episodes |",
-        "|---|---|---|---|---|",
+        "| trial | first mean steps | a third of it | last mean steps | converged | home rate, last episodes |",
+        "|---|---|---|---|---|---|",
     ]
     for k, t in tr.items():
         lines.append(
-            f"| {k} | {t['first_mean_steps']:.0f} | {t['last_mean_steps']:.0f} | "
-            f"{'yes' if t['converged'] else 'no'} | {_pct(t['home_rate_last'])} |"
+            f"| {k} | {t['first_mean_steps']:.1f} | {t['first_mean_steps'] / 3:.1f} | "
+            f"{t['last_mean_steps']:.1f} | {'yes' if t['converged'] else 'no'} | "
+            f"{_pct(t['home_rate_last'])} |"
         )
     lines += [
         "",

@@ -24,16 +24,25 @@ def trial_summary(rows: list[dict], window: int = WINDOW) -> dict:
     }
 
 
-def run_summary(per_trial: dict[int, list[dict]], shortest_path: int) -> dict:
+def run_summary(per_trial: dict[int, list[dict]], shortest_path: int, fewest_home: int) -> dict:
+    """Headline numbers. ``fewest_home``: the fewest actions from the training start into the
+    region where the JDM may end an episode (calibrate's ``near`` radius and heading of a
+    stored view; ``shortest_path`` ends closer, within the planner's 3 cm and 15°). No episode
+    reaches home in fewer, so a trial whose first-window mean is under 3 × ``fewest_home``
+    cannot pass the convergence test, whatever it learns."""
     trials = {str(k): trial_summary(v) for k, v in sorted(per_trial.items())}
+    for t in trials.values():
+        t["convergence_possible"] = bool(t["first_mean_steps"] / 3 >= fewest_home)
     last = np.array([t["last_mean_steps"] for t in trials.values()])
     return {
         "trials": trials,
         "converged_trials": int(sum(t["converged"] for t in trials.values())),
+        "convergence_possible_trials": int(sum(t["convergence_possible"] for t in trials.values())),
         "n_trials": len(trials),
         "last_mean_steps": float(last.mean()),
         "last_mean_over_shortest": float(last.mean() / shortest_path),
         "shortest_path_steps": shortest_path,
+        "fewest_steps_home": fewest_home,
         "total_steps": int(sum(t["total_steps"] for t in trials.values())),
     }
 
