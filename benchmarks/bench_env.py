@@ -99,17 +99,16 @@ def render_times(cfg: WorldConfig, n_poses: int = 40, repeats: int = 10) -> dict
     from homing.sim.world import World
 
     rng = np.random.default_rng(1)
+    poses = []
+    while len(poses) < n_poses:
+        x, y = rng.uniform(0.05, 1.1), rng.uniform(0.05, 0.95)
+        if not cfg.pose_problem(x, y):
+            poses.append((x, y, rng.uniform(-np.pi, np.pi)))
     times = {}
     for shader in ("default", "minimal", "minimal_one_pass"):
         camera = cfg.camera.model_copy(update={"shader": shader})
         world = World(cfg.model_copy(update={"camera": camera}))
         world.render()  # compiles the pack
-        poses = []
-        while len(poses) < n_poses:
-            x, y = rng.uniform(0.05, 1.1), rng.uniform(0.05, 0.95)
-            if not cfg.pose_problem(x, y):
-                poses.append((x, y, rng.uniform(-np.pi, np.pi)))
-        rng = np.random.default_rng(1)  # the next shader sees the same poses
         t = 0.0
         for pose in poses:
             world.place(*pose)
