@@ -13,7 +13,9 @@ stages:
       - data/snapshots
 
   calibrate:
-    cmd: python pipeline/calibrate.py
+    cmd: >-
+      python pipeline/calibrate.py --params params.yaml --snapshots data/snapshots
+      --out data/calibration
     deps:
       - pipeline/calibrate.py
       - homing/experiment/calibrate.py
@@ -34,7 +36,10 @@ stages:
           cache: false
 
   train:
-    cmd: python pipeline/train.py
+    cmd: >-
+      python pipeline/train.py --params params.yaml --snapshots data/snapshots
+      --thresholds data/calibration/thresholds.json --out data/train
+      --metrics data/metrics/train.json --plots data/plots/train.tsv
     deps:
       - pipeline/train.py
       - homing/experiment
@@ -65,7 +70,10 @@ stages:
           x: episode
 
   evaluate:
-    cmd: python pipeline/evaluate.py
+    cmd: >-
+      python pipeline/evaluate.py --params params.yaml --snapshots data/snapshots
+      --thresholds data/calibration/thresholds.json --train data/train --out data/evaluate
+      --metrics data/metrics/evaluate.json
     deps:
       - pipeline/evaluate.py
       - homing/experiment
@@ -93,7 +101,11 @@ stages:
           cache: false
 
   ablation:
-    cmd: python pipeline/ablation.py
+    cmd: >-
+      python pipeline/ablation.py --params params.yaml --snapshots data/snapshots
+      --thresholds data/calibration/thresholds.json --train-metrics data/metrics/train.json
+      --out data/ablation --metrics data/metrics/ablation.json --report data/ablation.md
+      --figure data/ablation.png
     deps:
       - pipeline/ablation.py
       - homing/experiment
@@ -128,7 +140,9 @@ stages:
           cache: false
 
   analyze:
-    cmd: python pipeline/analyze.py
+    cmd: >-
+      python pipeline/analyze.py --params params.yaml --data data --figures data/figures
+      --report data/report.md
     deps:
       - pipeline/analyze.py
       - homing/analysis
@@ -140,6 +154,10 @@ stages:
       - data/metrics/train.json
       - data/metrics/evaluate.json
     params:
+      - agent
+      - reward
+      - termination
+      - paper
       - train
       - analyze
     outs:

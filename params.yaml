@@ -30,7 +30,7 @@ world:
     wheel_radius: 0.0075           # Webots Khepera model
     axle: 0.052                    # Webots Khepera model
     free_turning: true             # ours: walls slow the body's sliding, not its turning (the wheels
-                                   #   set the heading); false: friction also resists turns (sessions 1-6)
+                                   #   set the heading); false: friction also resists turns (docs/notebook.md)
   camera:                          # ours: the paper gives neither size nor field of view
     width: 160
     height: 120
@@ -52,7 +52,7 @@ world:
   max_episode_steps: 1000          # ours: step limit that truncates an episode
   contact_friction: 0.3            # ours (PhysX's default): robot against walls and objects; it
                                    #   slows sliding along them (0: the robot slid along the walls
-                                   #   for whole episodes and learned worse, sessions 4-5)
+                                   #   for whole episodes and learned worse: docs/notebook.md)
 
 snapshots:                         # section IV-B: m stored views, same distance, different angles
   m: 7                             # ours (section V: m = 3, "normally m >= 3"); the paper's three
@@ -78,7 +78,7 @@ calibrate:                         # ours: how psi and psi' are measured (the pa
   psi_margin: 0.8                  # psi = margin * lowest statistic over the far poses
   monotone_tolerance: 0.002        # psi': JDM-bar may dip this much and still count as rising
   view_subsets: [[1, 3, 5], [1, 2, 3, 4, 5]]   # subsets calibrated on their own: the paper's
-                                   #   m = 3 (-30, 0, 30 deg) and session 3's m = 5 (-30..30)
+                                   #   m = 3 (-30, 0, 30 deg) and m = 5 (-30..30)
 
 # ---- the learner: our configuration (the default run); `paper` below is the paper as written.
 # Values marked "ours" differ from or add to the paper; README, "Ours against the paper", says why.
@@ -100,7 +100,7 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   update: textbook                 # ours: every theta(a) by its own trace (Fig. 3: only theta(a_t))
   theta_init: 1.0                  # Fig. 3: every weight, the bias too, starts at 1 (unless pessimistic_init)
   centring: true                   # ours: running mean subtracted, bias feature added
-  pessimistic_init: false          # Fig. 3's start, since session 6 (sessions 1-5, ours: weights and bias at
+  pessimistic_init: false          # Fig. 3's start (true, ours: weights and bias start at
                                    #   0); with centring, theta_0 = 1 makes Q start at 1 + sum of the
                                    #   centred features, higher where the view is like the stored views
   bias_init: 0.0                   # ours (used when pessimistic_init)
@@ -115,6 +115,7 @@ reward:                            # eq. 11-12, section IV-L
   punishment: 0.0                  # ours (section IV-L: a "severe punishment", value not given)
   stall_cost: -1.0                 # ours: extra cost of a step whose view did not change (a blocked
   stall_tolerance: 0.001           #   move: every JDM-bar moved by less than this)
+  jdm_floor: 0.001                 # ours: 1/JDM uses max(JDM, this) (eq. 12's position part)
   step_cost: -1.0                  # section IV-F
   home_cost: 0.0                   # section IV-F: the cost is for steps "without reaching home"
   psi_prime_scale: 1.0             # psi' = this x the calibrated psi'
@@ -162,7 +163,7 @@ ablation:                          # ours, the paper, and ours with one change o
     ours: {}
     paper: {preset: paper}
     no_centring: {agent: {centring: false}}
-    zero_init: {agent: {pessimistic_init: true}}               # sessions 1-5's start: weights, bias 0
+    zero_init: {agent: {pessimistic_init: true}}               # weights and bias start at 0
     paper_reward: {reward: {potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0}}
     temperature_1: {agent: {temperature: 1.0}}
     paper_update: {agent: {update: paper}}
@@ -170,9 +171,11 @@ ablation:                          # ours, the paper, and ours with one change o
     lambda_0.8: {agent: {lambda: 0.8}}
     paper_termination: {termination: {rule: min_channel_view}}
     m_3: {termination: {views: [1, 3, 5]}}                     # the paper's three stored views
-    m_5: {termination: {views: [1, 2, 3, 4, 5]}}               # five views, -30..30 deg (session 3)
+    m_5: {termination: {views: [1, 2, 3, 4, 5]}}               # five views, -30..30 deg
     no_stall_cost: {reward: {stall_cost: 0.0}}
   log: {jpeg_quality: 75, phi_dtype: float16}
 
 analyze:
   smooth: 10                       # moving mean over this many episodes in Fig. 5
+  animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
+  animation_stride: 2              # a frame every this many steps

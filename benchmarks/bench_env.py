@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from homing.params import load_section
+from homing.experiment.config import Params
 from homing.sim import HomingEnv
 from homing.sim.config import WorldConfig
 
@@ -45,7 +45,7 @@ def main() -> None:
     parser.add_argument("--params", default="params.yaml")
     args = parser.parse_args()
 
-    cfg = load_section(WorldConfig, "world", args.params)
+    cfg = Params.load(args.params).world
     firsts = []
     for _ in range(2):
         t0 = time.perf_counter()

@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from homing.learner import SarsaConfig, SarsaLambda
-from homing.vision import HomingReward, HomingVision, RewardConfig, VisionConfig
+from homing.vision import FeaturesConfig, HomingReward, HomingVision, RewardConfig
 from homing.vision.jdm import is_home, jdm_bar, jdm_to_views
 from homing.vision.rbf import rbf_features
 
@@ -79,7 +79,8 @@ def main() -> None:
     else:
         stored, frames = synthetic_frames(args.steps, args.views)
         source = "smooth random textures"
-    vision = HomingVision(stored, VisionConfig(bin_size=3, sigma_min=1e-3, psi=-1.0))  # no stop
+    features = FeaturesConfig(bin_size=3, sigma_min=1e-3)
+    vision = HomingVision(stored, features, psi=-1.0, termination="min_channel_view")  # no stop
     for f in frames[:100]:  # a warm σ, as after a few episodes
         vision.observe(f)
     hists = [vision.binner(f) for f in frames]
@@ -94,7 +95,8 @@ def main() -> None:
         vision.sigma.update(d)
         return rbf_features(d, vision.sigma.sigma)
 
-    reward = HomingReward(RewardConfig(psi_prime=0.08))
+    reward_cfg = RewardConfig(jdm_floor=1e-3, punishment=-5.0)  # eq. 12 as written
+    reward = HomingReward(reward_cfg, psi_prime=0.08)
     reward.reset(measures[0].jdm_bar)
 
     def learner_part(cfg: SarsaConfig):
@@ -103,8 +105,8 @@ def main() -> None:
         return lambda m: agent.step(-1.0, m.phi, False)
 
     def full_step_fn():
-        agent = SarsaLambda(SarsaConfig.paper(vision.n_features), rng=0)
-        r = HomingReward(RewardConfig(psi_prime=0.08))
+        agent = SarsaLambda(SarsaConfig.paper(n_features=vision.n_features), rng=0)
+        r = HomingReward(reward_cfg, psi_prime=0.08)
         m0 = vision.observe(frames[0])
         r.reset(m0.jdm_bar)
         agent.begin_episode(m0.phi)
@@ -124,10 +126,10 @@ def main() -> None:
             lambda m: reward.step(m.jdm_bar, False), measures
         ),
         "Sarsa(lambda) step, paper config": lambda: per_step_us(
-            learner_part(SarsaConfig.paper(vision.n_features)), measures
+            learner_part(SarsaConfig.paper(n_features=vision.n_features)), measures
         ),
-        "Sarsa(lambda) step, prototype config": lambda: per_step_us(
-            learner_part(SarsaConfig.prototype(vision.n_features)), measures
+        "Sarsa(lambda) step, centred with bias": lambda: per_step_us(
+            learner_part(SarsaConfig.paper(n_features=vision.n_features, centring=True)), measures
         ),
         "TOTAL observe + reward + step (paper)": lambda: per_step_us(full_step_fn(), frames),
     }

@@ -25,18 +25,22 @@ import numpy as np
 from homing.records import EpisodeWriter, RunMeta, read_episode, synthetic
 from homing.records.writer import StepRecord, encode_jpeg
 
+PSI = 0.035
+"""ψ of the JDM test in these frames (about the calibrated one; only the logs' size matters)."""
+
 
 def sim_steps(n_steps: int, seed: int) -> tuple[list[StepRecord], dict, str]:
     """Real frames from the arena along a smooth random path; φ/JDM from homing.vision."""
-    from homing.params import load_section
+    from homing.experiment.config import Params
     from homing.sim.env import HomingEnv
-    from homing.sim.snapshots import SnapshotsConfig, capture, stored_view_poses
-    from homing.vision import HomingVision, VisionConfig
+    from homing.sim.snapshots import capture, stored_view_poses
+    from homing.vision import HomingVision
 
-    env = HomingEnv()
+    params = Params.load()
+    env = HomingEnv(config=params.world)
     cfg = env.cfg
-    poses = stored_view_poses(cfg, load_section(SnapshotsConfig, "snapshots"))
-    vision = HomingVision(capture(env.world, poses), VisionConfig())
+    poses = stored_view_poses(cfg, params.snapshots)
+    vision = HomingVision(capture(env.world, poses), params.features, PSI, "min_channel_view")
     rng = np.random.default_rng(seed)
     sx, sy = cfg.arena.size
     x, y, yaw = cfg.start.x, cfg.start.y, cfg.start.yaw
@@ -82,7 +86,7 @@ def sim_steps(n_steps: int, seed: int) -> tuple[list[StepRecord], dict, str]:
         "objects": [{"name": n, "x": ox, "y": oy, "radius": r} for n, ox, oy, r in cfg.obstacles()],
         "home": {"x": home.x, "y": home.y, "yaw": home.yaw},
         "stored_views": [{"x": p.x, "y": p.y, "yaw": p.yaw} for p in poses],
-        "thresholds": {"psi": VisionConfig().psi, "psi_prime": 0.05},
+        "thresholds": {"psi": PSI, "psi_prime": 0.05},
     }
     return steps, layout, "sim (SAPIEN arena frames, homing.vision φ)"
 

@@ -1,4 +1,5 @@
-"""Shared fixtures: one real SAPIEN world per test session (shader set-up costs seconds)."""
+"""Shared fixtures: the test params (a fixed copy, so tuning params.yaml breaks no unit test)
+and one real SAPIEN world per test run (shader set-up costs seconds)."""
 
 from __future__ import annotations
 
@@ -10,11 +11,20 @@ from homing.params import read_params, validate
 from homing.sim.config import WorldConfig
 
 ROOT = Path(__file__).resolve().parents[1]
+PARAMS_FILE = ROOT / "tests" / "data" / "params.yaml"
+"""A copy of params.yaml as the unit tests know it."""
+
+
+@pytest.fixture(scope="session")
+def params():
+    from homing.experiment.config import Params
+
+    return Params.load(PARAMS_FILE)
 
 
 def world_params(**camera) -> dict:
-    """The world section of the project's params.yaml, with camera overrides."""
-    data = read_params(ROOT / "params.yaml")["world"]
+    """The world section of the test params, with camera overrides."""
+    data = read_params(PARAMS_FILE)["world"]
     data["camera"] = {**data["camera"], **camera}
     return data
 

@@ -2,23 +2,18 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
-import yaml
 
-from homing.experiment.config import Variant, as_dict, named_variant, same_schedules
+from homing.experiment.config import Variant, same_schedules
 from homing.learner.schedules import boyan_alpha, epsilon_at
-
-PARAMS = yaml.safe_load((Path(__file__).parents[1] / "params.yaml").read_text())
 
 
 @pytest.mark.parametrize("episodes", [40, 150])
-def test_a_short_run_has_the_reference_runs_alpha_and_epsilon_episode_by_episode(episodes):
-    ours = named_variant(PARAMS, "ours")
-    reference = PARAMS["train"]["episodes"]
-    # Validated again from its dict, as a worker process rebuilds it.
-    short = Variant.model_validate(as_dict(same_schedules(ours, episodes, reference))).agent
+def test_a_short_run_has_the_reference_runs_alpha_and_epsilon_episode_by_episode(episodes, params):
+    ours = params.variant("ours")
+    reference = params.train.episodes
+    # Validated again from its record, as a logged run would be read back.
+    short = Variant.model_validate(same_schedules(ours, episodes, reference).recorded()).agent
     a = ours.agent
 
     def eps(c, n: int, ep: int) -> float:
@@ -36,8 +31,7 @@ def test_a_short_run_has_the_reference_runs_alpha_and_epsilon_episode_by_episode
 
 
 def test_the_ablation_output_keeps_only_the_variants_it_runs(tmp_path):
-    """A renamed variant's old trials must not linger in the persisted output (session 6's
-    paper_init stayed in data/ablation after it became zero_init)."""
+    """A renamed variant's old trials must not linger in the persisted output."""
     from homing.experiment.train import remove_stale_runs
 
     for name in ("ours", "zero_init", "paper_init"):

@@ -21,8 +21,9 @@ def test_paper_preset():
     assert [a.name for a in Action] == ["LEFT_FORWARD", "RIGHT_FORWARD", "GO_FORWARD"]
 
 
-def test_prototype_preset_centring_bias_and_pessimistic_start():
-    agent = SarsaLambda(SarsaConfig.prototype(n_features=4), rng=0)
+def test_centring_bias_and_pessimistic_start():
+    c = SarsaConfig.paper(n_features=4, centring=True, pessimistic_init=True, bias_init=-50.0)
+    agent = SarsaLambda(c, rng=0)
     assert agent.theta.shape == (3, 5)
     np.testing.assert_array_equal(agent.theta[:, :4], 0.0)
     np.testing.assert_array_equal(agent.theta[:, 4], -50.0)
@@ -35,7 +36,7 @@ def test_prototype_preset_centring_bias_and_pessimistic_start():
 
 
 def test_a0_is_sampled_from_the_policy_not_fixed_to_go_forward():
-    c = SarsaConfig(
+    c = SarsaConfig.paper(
         n_features=2,
         policy="eps_greedy",
         epsilon_schedule="constant",
@@ -48,7 +49,7 @@ def test_a0_is_sampled_from_the_policy_not_fixed_to_go_forward():
 
 
 def test_exploratory_flag_marks_non_greedy_actions():
-    c = SarsaConfig(
+    c = SarsaConfig.paper(
         n_features=3,
         policy="eps_greedy",
         epsilon_schedule="constant",
@@ -74,7 +75,9 @@ def test_no_exploratory_flag_when_all_actions_tie():
 
 
 def test_episode_stats_alpha_epsilon_and_theta_summaries():
-    c = SarsaConfig(n_features=6, final_episode=4, alpha0=0.1, n0=0.5, tracked_components=(0, 5))
+    c = SarsaConfig.paper(
+        n_features=6, final_episode=4, alpha0=0.1, n0=0.5, tracked_components=(0, 5)
+    )
     agent = SarsaLambda(c, rng=0)
     rows = []
     for _ in range(4):
@@ -112,11 +115,13 @@ def test_misuse_is_an_error():
     with pytest.raises(RuntimeError):
         agent.step(0.0, np.ones(2), terminated=False)
     with pytest.raises(ValueError):
-        SarsaConfig(n_features=2, gamma=1.5)
+        SarsaConfig.paper(n_features=2, gamma=1.5)
 
 
 def test_arrivals_clock_holds_the_schedules_until_home_is_reached(tmp_path):
-    c = SarsaConfig(n_features=2, alpha0=0.01, n0=0.1, final_episode=10, schedule_clock="arrivals")
+    c = SarsaConfig.paper(
+        n_features=2, alpha0=0.01, n0=0.1, final_episode=10, schedule_clock="arrivals"
+    )
     agent = SarsaLambda(c, rng=0)
     phi = np.array([1.0, 0.5])
 
@@ -137,7 +142,7 @@ def test_arrivals_clock_holds_the_schedules_until_home_is_reached(tmp_path):
     agent.save(tmp_path / "a.npz")
     assert SarsaLambda.load(tmp_path / "a.npz").clock == 2
 
-    by_episode = SarsaLambda(SarsaConfig(n_features=2, final_episode=10), rng=0)
+    by_episode = SarsaLambda(SarsaConfig.paper(n_features=2, final_episode=10), rng=0)
     by_episode.begin_episode(phi)
     by_episode.step(-1.0, phi, terminated=False)
     by_episode.end_episode()

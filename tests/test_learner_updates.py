@@ -33,7 +33,7 @@ def test_fig3_update_paper_moves_only_the_taken_action():
 
 
 def greedy_config(**kw) -> SarsaConfig:
-    return SarsaConfig(
+    return SarsaConfig.paper(
         n_features=2,
         n_actions=2,
         gamma=0.9,

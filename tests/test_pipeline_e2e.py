@@ -64,7 +64,7 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     views = json.loads((d / "snapshots/stored_views.json").read_text())["views"]
     assert len(views) == 7
     th = json.loads((d / "calibration/thresholds.json").read_text())
-    subsets = th["subsets"]  # all seven views; the paper's three; session 3's five
+    subsets = th["subsets"]  # all seven views; the paper's three; five
     for calibrated in (th, subsets["1,3,5"], subsets["1,2,3,4,5"]):
         psi = calibrated["psi"]["min_view_mean"]
         assert 0 < psi["psi"] < psi["far_min"] and psi["far_poses_terminating"] == 0
@@ -129,18 +129,16 @@ def test_dvc_metrics_and_params_compare_without_a_remote(project):
     assert svgs and all(b"cdn.jsdelivr" not in p.read_bytes() for p in svgs)
 
 
+def train_cmd(out: str = "data/train", metrics: str = "data/metrics/train.json") -> list[str]:
+    inputs = ["--params", "params.yaml", "--snapshots", "data/snapshots"]
+    inputs += ["--thresholds", "data/calibration/thresholds.json"]
+    outputs = ["--out", out, "--metrics", metrics, "--plots", f"{out}.tsv"]
+    return [sys.executable, "pipeline/train.py", *inputs, *outputs]
+
+
 def run_train(project: Path, out: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [
-            sys.executable,
-            "pipeline/train.py",
-            "--out",
-            out,
-            "--metrics",
-            f"{out}.json",
-            "--plots",
-            f"{out}.tsv",
-        ],
+        train_cmd(out, f"{out}.json"),
         cwd=project,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
@@ -181,17 +179,13 @@ def test_bad_params_stop_the_stage_with_one_line_and_keep_results(project):
     params["agent"]["lambda"] = 1.5
     params["train"]["seeds"] = [1, 1]
     (project / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
-    proc = subprocess.run(
-        [sys.executable, "pipeline/train.py"], cwd=project, capture_output=True, text=True
-    )
+    proc = subprocess.run(train_cmd(), cwd=project, capture_output=True, text=True)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert proc.stderr.count("\n") == 1
     assert "train.seeds" in proc.stderr
     params["train"]["seeds"] = [1, 2]
     (project / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
-    proc = subprocess.run(
-        [sys.executable, "pipeline/train.py"], cwd=project, capture_output=True, text=True
-    )
+    proc = subprocess.run(train_cmd(), cwd=project, capture_output=True, text=True)
     assert proc.returncode == 2 and "agent.lambda" in proc.stderr
     assert (project / "data/metrics/train.json").read_text() == before
     assert (project / "data/train/trials/trial_00/checkpoint.npz").exists()

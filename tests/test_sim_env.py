@@ -14,12 +14,12 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from homing.sim import ENV_ID
-from homing.sim.snapshots import SnapshotsConfig, capture, stored_view_poses
-from tests.conftest import ROOT
+from homing.sim.snapshots import capture, stored_view_poses
+from tests.conftest import PARAMS_FILE, ROOT
 
 
 def test_gymnasium_make_builds_it_from_params_and_passes_check_env():
-    env = gym.make(ENV_ID, params=ROOT / "params.yaml")
+    env = gym.make(ENV_ID, params=PARAMS_FILE)
     check_env(env.unwrapped, skip_render_check=False)
     obs, info = env.reset(seed=0)
     cam = env.unwrapped.cfg.camera
@@ -30,18 +30,21 @@ def test_gymnasium_make_builds_it_from_params_and_passes_check_env():
     env.close()
 
 
-def test_step_limit_truncates(world_cfg):
-    from homing.sim import HomingEnv
+def test_the_step_limit_is_the_registered_time_limit(world_cfg):
+    from homing.sim import make_env
 
-    env = HomingEnv(config=world_cfg.model_copy(update={"max_episode_steps": 3}))
+    env = make_env(world_cfg.model_copy(update={"max_episode_steps": 3}))
+    assert env.spec.max_episode_steps == 3
+    for _ in range(2):  # the limit counts from each reset, not from the env's creation
+        env.reset()
+        flags = [env.step(0)[3] for _ in range(3)]
+        assert flags == [False, False, True]
+    env.close()
+
+
+def test_stored_views_differ_from_each_other_and_from_the_start(env, world_cfg, params):
     env.reset()
-    flags = [env.step(0)[3] for _ in range(3)]
-    assert flags == [False, False, True]
-
-
-def test_stored_views_differ_from_each_other_and_from_the_start(env, world_cfg):
-    env.reset()
-    poses = stored_view_poses(world_cfg, SnapshotsConfig())
+    poses = stored_view_poses(world_cfg, params.snapshots)
     views = capture(env.world, poses)
     start, _ = env.reset()
     images = [*views, start]
@@ -81,7 +84,14 @@ def test_same_seed_same_images_and_poses_in_fresh_processes():
 def test_no_vulkan_device_gives_one_clear_error(tmp_path):
     env = {**os.environ, "VK_ICD_FILENAMES": str(tmp_path / "none.json")}
     proc = subprocess.run(
-        [sys.executable, "pipeline/snapshots.py", "--out", str(tmp_path / "out")],
+        [
+            sys.executable,
+            "pipeline/snapshots.py",
+            "--params",
+            str(PARAMS_FILE),
+            "--out",
+            str(tmp_path / "out"),
+        ],
         cwd=ROOT,
         env=env,
         capture_output=True,

@@ -10,10 +10,11 @@ import pytest
 import yaml
 
 from homing.errors import ParamsError
-from homing.params import load_section, validate
+from homing.experiment.config import Params
+from homing.params import validate
 from homing.sim.config import WorldConfig
 from homing.sim.snapshots import SnapshotsConfig
-from tests.conftest import ROOT, world_params
+from tests.conftest import PARAMS_FILE, ROOT, world_params
 
 
 def invalid(change) -> str:
@@ -25,8 +26,7 @@ def invalid(change) -> str:
 
 
 def test_the_project_params_are_valid():
-    load_section(WorldConfig, "world", ROOT / "params.yaml")
-    load_section(SnapshotsConfig, "snapshots", ROOT / "params.yaml")
+    Params.load(ROOT / "params.yaml")  # the live file: what `dvc repro` runs must validate
 
 
 def test_negative_size_names_the_key():
@@ -59,11 +59,11 @@ def test_misspelt_key_is_rejected():
 
 def test_snapshot_angles_must_match_m():
     with pytest.raises(ParamsError, match="snapshots"):
-        validate(SnapshotsConfig, {"m": 4, "angles_deg": [0.0, 10.0]}, "snapshots")
+        validate(SnapshotsConfig, {"m": 4, "distance": 0.1, "angles_deg": [0.0, 10.0]}, "snapshots")
 
 
 def test_stage_prints_one_line_and_keeps_earlier_results(tmp_path):
-    params = yaml.safe_load((ROOT / "params.yaml").read_text())
+    params = yaml.safe_load(PARAMS_FILE.read_text())
     params["world"]["camera"]["width"] = "wide"
     bad = tmp_path / "params.yaml"
     bad.write_text(yaml.safe_dump(params))

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from homing.actions import ACTIONS
 from homing.errors import SimError
-from homing.sim.config import ACTIONS
 
 GO, LEFT, RIGHT = (
     ACTIONS.index("Go_Forward"),
@@ -79,11 +79,11 @@ def test_placing_at_an_impossible_pose_is_a_clear_error(env, world_cfg):
         env.place(cone.x, cone.y, 0.0)
 
 
-def test_a_planned_shortest_path_replays_in_physx(env, world_cfg):
+def test_a_planned_shortest_path_replays_in_physx(env, world_cfg, params):
     from homing.sim.planner import shortest_path
-    from homing.sim.snapshots import SnapshotsConfig, stored_view_poses
+    from homing.sim.snapshots import stored_view_poses
 
-    views = stored_view_poses(world_cfg, SnapshotsConfig())
+    views = stored_view_poses(world_cfg, params.snapshots)
     s = world_cfg.start
     plan = shortest_path(world_cfg, (s.x, s.y, s.yaw), views)
     assert 40 <= plan.steps <= 80  # the action sizes were chosen for this (README)
@@ -102,7 +102,7 @@ def test_a_turn_pressed_into_a_corner_is_pinned_only_by_friction_on_the_turn(
 ):
     """robot.free_turning (ours) lets the robot turn out of a corner it drives into, with
     friction on; without it only frictionless contacts do, and PhysX's default friction pins
-    the same turns (the trap seen in training, sessions 2-7)."""
+    the same turns (the corner trap seen in training: docs/notebook.md)."""
     from homing.sim.world import World
 
     robot = world_cfg.robot.model_copy(update={"free_turning": free_turning})

@@ -1,7 +1,9 @@
 import numpy as np
 import pytest
 
-from homing.vision import HomingVision, VisionConfig
+from homing.vision import FeaturesConfig, HomingVision
+
+FEATURES = FeaturesConfig(bin_size=3, sigma_min=1e-3)
 
 
 def smooth_texture(rng: np.random.Generator, shape=(120, 160)) -> np.ndarray:
@@ -17,7 +19,7 @@ def views():
 
 
 def test_observe_gives_774_features_and_recognises_a_stored_view(views):
-    vision = HomingVision(views[:3], VisionConfig(bin_size=3, psi=0.01))
+    vision = HomingVision(views[:3], FEATURES, 0.01, "min_channel_view")
     assert vision.n_features == 774
     far = vision.observe(views[3])
     assert far.phi.shape == (774,) and far.jdm.shape == (3, 3) and far.jdm_bar.shape == (3,)
@@ -30,7 +32,7 @@ def test_observe_gives_774_features_and_recognises_a_stored_view(views):
 
 
 def test_update_sigma_false_leaves_the_statistics(views):
-    vision = HomingVision(views[:3], VisionConfig())
+    vision = HomingVision(views[:3], FEATURES, 0.035, "min_channel_view")
     vision.observe(views[3])
     before = vision.state_dict()
     vision.observe(views[0], update_sigma=False)
@@ -38,13 +40,13 @@ def test_update_sigma_false_leaves_the_statistics(views):
 
 
 def test_state_dict_round_trip_reproduces_features(views, tmp_path):
-    a = HomingVision(views[:3], VisionConfig())
+    a = HomingVision(views[:3], FEATURES, 0.035, "min_channel_view")
     for v in views:
         a.observe(v)
     np.savez(tmp_path / "vision.npz", **a.state_dict())
-    b = HomingVision(views[:3], VisionConfig())
+    b = HomingVision(views[:3], FEATURES, 0.035, "min_channel_view")
     with np.load(tmp_path / "vision.npz") as f:
         b.load_state_dict({k: f[k] for k in f.files})
     np.testing.assert_array_equal(a.observe(views[3]).phi, b.observe(views[3]).phi)
     with pytest.raises(ValueError):
-        HomingVision(views[1:], VisionConfig()).load_state_dict(a.state_dict())
+        HomingVision(views[1:], FEATURES, 0.035, "min_channel_view").load_state_dict(a.state_dict())

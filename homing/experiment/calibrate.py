@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Annotated
 
 import numpy as np
@@ -28,7 +29,7 @@ from tqdm import tqdm
 
 from homing.errors import ParamsError
 from homing.params import Strict
-from homing.sim.config import Pose2D
+from homing.sim.config import Pose2D, WorldConfig
 from homing.sim.planner import clearance
 from homing.sim.world import World
 from homing.vision import HistogramBinner, jdm_bar, jdm_to_views
@@ -40,20 +41,20 @@ RULES = ("min_channel_view", "min_view_mean")
 class CalibrateConfig(Strict):
     """Section ``calibrate`` of params.yaml (all ours: the paper sets ψ, ψ′ 'empirically')."""
 
-    grid_spacing: Annotated[float, Field(gt=0)] = 0.05
-    grid_headings: Annotated[int, Field(ge=4)] = 24
-    local_radius: Annotated[float, Field(gt=0)] = 0.15
-    local_spacing: Annotated[float, Field(gt=0)] = 0.025
-    local_heading_deg: Annotated[float, Field(gt=0)] = 45.0
-    local_heading_step_deg: Annotated[float, Field(gt=0)] = 7.5
-    backoff_max: Annotated[float, Field(gt=0)] = 0.45
-    backoff_step: Annotated[float, Field(gt=0)] = 0.01
-    turn_step_deg: Annotated[float, Field(gt=0)] = 5.0
-    near_radius: Annotated[float, Field(gt=0)] = 0.15
-    near_heading_deg: Annotated[float, Field(gt=0)] = 30.0
-    psi_margin: Annotated[float, Field(gt=0, le=1)] = 0.8
-    monotone_tolerance: Annotated[float, Field(ge=0)] = 0.002
-    view_subsets: list[Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)]] = []
+    grid_spacing: Annotated[float, Field(gt=0)]
+    grid_headings: Annotated[int, Field(ge=4)]
+    local_radius: Annotated[float, Field(gt=0)]
+    local_spacing: Annotated[float, Field(gt=0)]
+    local_heading_deg: Annotated[float, Field(gt=0)]
+    local_heading_step_deg: Annotated[float, Field(gt=0)]
+    backoff_max: Annotated[float, Field(gt=0)]
+    backoff_step: Annotated[float, Field(gt=0)]
+    turn_step_deg: Annotated[float, Field(gt=0)]
+    near_radius: Annotated[float, Field(gt=0)]
+    near_heading_deg: Annotated[float, Field(gt=0)]
+    psi_margin: Annotated[float, Field(gt=0, le=1)]
+    monotone_tolerance: Annotated[float, Field(ge=0)]
+    view_subsets: list[Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)]]
     """Subsets of the stored views (indices) a configuration may use instead of all of them
     (``termination.views``), each calibrated on its own: the paper's m = 3 inside our m = 7."""
 
@@ -228,10 +229,43 @@ def choose_thresholds(
     }
 
 
-class FeaturesConfig(Strict):
-    """Section ``features`` of params.yaml: the histogram and RBF layer (section IV-C, IV-K)."""
+def calibrate(
+    world_cfg: WorldConfig, bin_size: int, cfg: CalibrateConfig, snapshots: Path
+) -> tuple[dict, dict[str, np.ndarray]]:
+    """The calibrate stage: JDMs measured around home → (thresholds.json, jdm_map.npz arrays)."""
+    from homing.sim import snapshots as snaps
 
-    bin_size: Annotated[int, Field(ge=1, le=256)] = 3
-    """b: bin width in grey levels (section V-A: b = 3, so |B| = 86 and n = 774)."""
-    sigma_min: Annotated[float, Field(gt=0)] = 1e-3
-    """Floor on the RBF widths σ_i while eq. 19 is still undefined or 0 (ours)."""
+    images, meta = snaps.load(snapshots)
+    views = snaps.view_poses(meta["views"])
+    world = World(world_cfg)
+    binner = HistogramBinner(bin_size, images[0].shape)
+    stored = np.stack([binner(img) for img in images])
+    grid = measure(world, binner, stored, arena_grid(world, cfg), "arena grid")
+    local = measure(world, binner, stored, local_grid(world, views, cfg), "near home")
+    ray_poses, distances = backoff_rays(world, views, cfg)
+    rays = measure(world, binner, stored, ray_poses.reshape(-1, 3), "back-off rays")
+    turn_poses, angles = full_turns(views, cfg)
+    turns = measure(world, binner, stored, turn_poses.reshape(-1, 3), "full turns")
+    thresholds = choose_thresholds(grid, local, rays, ray_poses.shape[:2], distances, views, cfg)
+    thresholds["subsets"] = {
+        subset_key(sub): choose_thresholds(
+            grid.of_views(sub),
+            local.of_views(sub),
+            rays.of_views(sub),
+            ray_poses.shape[:2],
+            distances,
+            [views[j] for j in sub],
+            cfg,
+            rays_of=sub,
+        )
+        for sub in checked_subsets(cfg.view_subsets, len(views))
+    }
+    arrays = {
+        "grid_poses": np.concatenate([grid.poses, local.poses]),
+        "grid_jdm": np.concatenate([grid.jdm, local.jdm]),
+        "ray_distances": distances,
+        "ray_jdm": rays.jdm.reshape(*ray_poses.shape[:2], *rays.jdm.shape[1:]),
+        "turn_angles": angles,
+        "turn_jdm": turns.jdm.reshape(*turn_poses.shape[:2], *turns.jdm.shape[1:]),
+    }
+    return thresholds, arrays

@@ -1,89 +1,38 @@
-"""Params models of the experiment's sections: agent, reward, termination, train, evaluate.
+"""params.yaml as one typed model: each section one type, validated once at a stage's start.
 
 ``agent``, ``reward`` and ``termination`` hold *our* configuration (the default run); the
 ``paper`` section holds the overrides that turn it into the paper exactly as written. A
-variant (``ours``, ``paper``, or an ablation) is ours with a set of overrides applied.
+variant (``ours``, ``paper``, or an ablation's) is ours with a set of overrides applied. The
+library types (``SarsaConfig``, ``RewardConfig``, ``FeaturesConfig``, ``WorldConfig``, ...) are
+the sections themselves; the stage sections below are all ours, so every value is required.
 """
 
 from __future__ import annotations
 
 import copy
+from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
 from homing.errors import ParamsError
-from homing.params import Strict, validate
+from homing.experiment.calibrate import CalibrateConfig
+from homing.learner import SarsaConfig
+from homing.params import Strict, read_params, validate
+from homing.sim.config import WorldConfig
+from homing.sim.snapshots import SnapshotsConfig
+from homing.vision import FeaturesConfig, RewardConfig, TerminationRule
 
-Prob = Annotated[float, Field(ge=0, le=1)]
-
-
-class AgentParams(Strict):
-    """Section ``agent``: Sarsa(λ) with linear networks (sections IV-G to IV-I, Fig. 3)."""
-
-    gamma: Prob
-    lambda_: Prob = Field(alias="lambda")
-    alpha0: Annotated[float, Field(gt=0)]
-    n0: Annotated[float, Field(gt=0)]
-    alpha_schedule: Literal["boyan", "constant"] = "boyan"
-    policy: Literal["eps_gibbs", "eps_greedy", "gibbs"] = "eps_gibbs"
-    temperature: Annotated[float, Field(gt=0)] = 1.0
-    epsilon0: Prob = 0.5
-    epsilon_min: Prob = 0.05
-    epsilon_decay_fraction: Annotated[float, Field(gt=0)] = 0.6
-    """ε reaches epsilon_min after this fraction of the run; above 1, not within the run (a
-    short run that keeps a longer run's schedule: ``same_schedules``)."""
-    epsilon_schedule: Literal["exponential", "linear", "constant"] = "exponential"
-    schedule_clock: Literal["episodes", "arrivals"] = "episodes"
-    """Ours: 'arrivals' counts the α and ε schedules in episodes that reached home."""
-    traces: Literal["accumulating", "replacing"] = "accumulating"
-    update: Literal["paper", "textbook"] = "paper"
-    theta_init: float = 1.0
-    centring: bool = False
-    pessimistic_init: bool = False
-    bias_init: float = -50.0
-    weight_init: float = 0.0
-
-    model_config = {**Strict.model_config, "populate_by_name": True}
-
-    @model_validator(mode="after")
-    def _epsilon_order(self) -> AgentParams:
-        if self.epsilon_min > self.epsilon0:
-            raise ValueError("epsilon_min: must not exceed epsilon0")
-        return self
+Steps = Annotated[int, Field(ge=1)]
+Seeds = Annotated[list[int], Field(min_length=1)]
+Workers = Annotated[int, Field(ge=1, le=16)]
+"""Trials run in this many processes at once (dvc repro runs one stage at a time)."""
 
 
-class RewardParams(Strict):
-    """Section ``reward``: eq. 11–12 and the punishment of section IV-L."""
-
-    shaping: bool = True
-    step_cost: float = -1.0
-    home_cost: float = 0.0
-    delta_weight: float = 1.0
-    delta_cap: Annotated[float, Field(gt=0)] | None = None
-    """Clip on the weighted ΔJDM-bar; None: no cap (eq. 12 as written)."""
-    position_weight: float = 1.0
-    position_cap: Annotated[float, Field(gt=0)] | None = None
-    """Cap on the weighted 1/JDM; None: no cap."""
-    jdm_floor: Annotated[float, Field(gt=0)] = 1e-3
-    punishment: float = -5.0
-    potential: bool = False
-    """Ours: the differential part as potential-based shaping on JDM-bar (Ng et al. 1999)."""
-    potential_gamma: Annotated[float, Field(ge=0, le=1)] = 1.0
-    potential_clip: Annotated[float, Field(gt=0)] | None = None
-    """Φ is flat beyond this JDM-bar; None: no clip."""
-    potential_log: bool = False
-    stall_cost: float = 0.0
-    """Ours: extra cost of a step whose view did not change (a blocked move); 0 = the paper."""
-    stall_tolerance: Annotated[float, Field(gt=0)] = 1e-3
-    psi_prime_scale: Annotated[float, Field(gt=0)] = 1.0
-    """ψ′ used = this × the calibrated ψ′ (the paper variant rescales by its own ratio)."""
-
-
-class TerminationParams(Strict):
+class TerminationConfig(Strict):
     """Section ``termination``: which test ends an episode, with the calibrated ψ."""
 
-    rule: Literal["min_channel_view", "min_view_mean"] = "min_view_mean"
+    rule: TerminationRule = "min_channel_view"
     """'min_channel_view': section IV-E, min over c, j; 'min_view_mean': Fig. 3, min_j JDM-bar."""
     psi_prime_from_psi: float | None = None
     """If set, ψ′ = this × ψ instead of the calibrated ψ′ (the paper's ratio is 2 / 1.7)."""
@@ -94,11 +43,103 @@ class TerminationParams(Strict):
 
 
 class Variant(Strict):
-    """One complete learner configuration."""
+    """One complete learner configuration: what a trial's result depends on, bar the world."""
 
-    agent: AgentParams
-    reward: RewardParams
-    termination: TerminationParams
+    agent: SarsaConfig
+    reward: RewardConfig
+    termination: TerminationConfig
+
+    def recorded(self) -> dict[str, Any]:
+        """As params.yaml spells it (the runs' fingerprints and the logs' params record)."""
+        return {
+            "agent": self.agent.recorded(),
+            "reward": self.reward.model_dump(),
+            "termination": self.termination.model_dump(),
+        }
+
+
+class Overrides(Strict):
+    """Changes to ours: the ``paper`` section, or one ablation variant."""
+
+    preset: Literal["ours", "paper"] = "ours"
+    """Which configuration the changes apply to (the ``paper`` section itself: 'ours')."""
+    agent: dict[str, Any] = {}
+    reward: dict[str, Any] = {}
+    termination: dict[str, Any] = {}
+
+    def changes(self) -> dict[str, dict[str, Any]]:
+        return {k: v for k, v in self.model_dump(exclude={"preset"}).items() if v}
+
+
+class LogParams(Strict):
+    """How episode logs store each step (docs/records.md measures both choices)."""
+
+    jpeg_quality: Annotated[int, Field(ge=10, le=100)]
+    phi_dtype: Literal["float16", "float32"]
+
+
+class TrainParams(Strict):
+    """Section ``train``: the experiment of section V."""
+
+    config: str
+    """Which configuration trains: 'ours' or 'paper' (or an ablation variant's name)."""
+    seeds: Seeds
+    """One seed per trial (section V: 8 trials)."""
+    episodes: Steps
+    """Episodes per trial (section V: 500)."""
+    max_episode_steps: Steps
+    """Step limit per training episode."""
+    workers: Workers
+    log: LogParams
+
+    @model_validator(mode="after")
+    def _distinct_seeds(self) -> TrainParams:
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ValueError("seeds: must be distinct (one per trial)")
+        return self
+
+
+class EvaluateParams(Strict):
+    """Section ``evaluate`` (the paper reports no evaluation protocol)."""
+
+    seed: int
+    starts: Annotated[int, Field(ge=0)]
+    """Other start poses, stratified over the arena (one per grid cell, random heading)."""
+    abductions: Annotated[int, Field(ge=0)]
+    abduct_after: Steps
+    """Steps from the training start before the robot is displaced."""
+    max_episode_steps: Steps
+    success_radius: Annotated[float, Field(gt=0)]
+    success_heading_deg: Annotated[float, Field(gt=0)]
+    start_clearance: Annotated[float, Field(ge=0)]
+    """Extra room between a start's robot footprint and any wall or object."""
+    planner_radius: Annotated[float, Field(gt=0)]
+    planner_heading_deg: Annotated[float, Field(gt=0)]
+    policies: Annotated[list[Literal["greedy", "final"]], Field(min_length=1)]
+
+
+class AblationParams(Strict):
+    """Section ``ablation``: ours, the paper, and ours with one change off, on a smaller budget."""
+
+    seeds: Seeds
+    episodes: Steps
+    max_episode_steps: Steps
+    workers: Workers
+    window: Steps
+    """Episodes averaged at the start and end of each trial."""
+    variants: dict[str, Overrides | None]
+    log: LogParams
+
+
+class AnalyzeParams(Strict):
+    """Section ``analyze``: how the figures are drawn."""
+
+    smooth: Steps
+    """Moving mean over this many episodes in Fig. 5."""
+    animation_episodes: Annotated[list[int], Field(min_length=1)]
+    """Training episodes (1-based; negative counts from the end) shown in learning.gif."""
+    animation_stride: Steps
+    """Every this many steps a frame of learning.gif."""
 
 
 def _merge(base: dict, over: dict) -> dict:
@@ -111,74 +152,64 @@ def _merge(base: dict, over: dict) -> dict:
     return out
 
 
-def variant(params: dict, overrides: dict | None = None, name: str = "ours") -> Variant:
-    """Ours (sections agent/reward/termination) with ``overrides`` applied, validated."""
-    for section in ("agent", "reward", "termination"):
-        if section not in params:
-            raise ParamsError(f"params.yaml: missing section '{section}'")
-    base = {k: params[k] for k in ("agent", "reward", "termination")}
-    # Ours is the agent/reward/termination sections themselves: name the keys as they stand.
-    return validate(Variant, _merge(base, overrides or {}), "" if name == "ours" else name)
+class Params(Strict):
+    """The whole of params.yaml. ``Params.load`` validates it once; every stage starts there."""
 
+    world: WorldConfig
+    snapshots: SnapshotsConfig
+    features: FeaturesConfig
+    calibrate: CalibrateConfig
+    agent: SarsaConfig
+    reward: RewardConfig
+    termination: TerminationConfig
+    paper: Overrides
+    train: TrainParams
+    evaluate: EvaluateParams
+    ablation: AblationParams
+    analyze: AnalyzeParams
 
-def named_variant(params: dict, name: str) -> Variant:
-    """``ours``, ``paper`` (the section of that name), or an entry of ``ablation.variants``."""
-    if name == "ours":
-        return variant(params)
-    if name == "paper":
-        return variant(params, params.get("paper", {}), "paper")
-    variants = params.get("ablation", {}).get("variants", {})
-    if name not in variants:
-        known = ["ours", "paper", *variants]
-        raise ParamsError(f"unknown configuration '{name}'; choose one of {known}")
-    spec = dict(variants[name] or {})
-    preset = spec.pop("preset", "ours")
-    base = params.get("paper", {}) if preset == "paper" else {}
-    return variant(params, _merge(base, spec), f"ablation.variants.{name}")
-
-
-class LogParams(Strict):
-    jpeg_quality: Annotated[int, Field(ge=10, le=100)] = 75
-    phi_dtype: Literal["float16", "float32"] = "float16"
-
-
-class TrainParams(Strict):
-    """Section ``train``: the experiment of section V."""
-
-    config: str = "ours"
-    """Which configuration trains: 'ours' or 'paper' (or an ablation variant's name)."""
-    seeds: Annotated[list[int], Field(min_length=1)]
-    """One seed per trial (section V: 8 trials)."""
-    episodes: Annotated[int, Field(ge=1)] = 500
-    """Episodes per trial (section V: 500)."""
-    max_episode_steps: Annotated[int, Field(ge=1)] | None = None
-    """Step limit per episode; None keeps world.max_episode_steps."""
-    workers: Annotated[int, Field(ge=1, le=16)] = 2
-    """Trials run in this many processes at once (dvc repro runs stages one at a time)."""
-    log: LogParams = LogParams()
+    @classmethod
+    def load(cls, path: str | Path = "params.yaml") -> Params:
+        """Read and validate the params file; one ParamsError naming every bad key."""
+        return validate(cls, read_params(path), "")
 
     @model_validator(mode="after")
-    def _distinct_seeds(self) -> TrainParams:
-        if len(set(self.seeds)) != len(self.seeds):
-            raise ValueError("seeds: must be distinct (one per trial)")
+    def _variants_valid(self) -> Params:
+        # Every configuration a stage may train is checked up front, with its own key path.
+        for name in ("paper", *self.ablation.variants):
+            self.variant(name)
+        if self.train.config not in self.variant_names:
+            raise ValueError(
+                f"train.config: unknown configuration; choose one of {self.variant_names}"
+            )
         return self
 
+    @property
+    def variant_names(self) -> list[str]:
+        return ["ours", "paper", *self.ablation.variants]
 
-def as_dict(model: Strict) -> dict[str, Any]:
-    return model.model_dump(by_alias=True)
+    def ours(self) -> Variant:
+        return Variant(agent=self.agent, reward=self.reward, termination=self.termination)
 
+    def variant(self, name: str) -> Variant:
+        """``ours``, ``paper`` (the section of that name), or an entry of ``ablation.variants``."""
+        if name == "ours":
+            return self.ours()
+        if name == "paper":
+            over, where = self.paper, "paper"
+        elif name in self.ablation.variants:
+            over = self.ablation.variants[name] or Overrides()
+            where = f"ablation.variants.{name}"
+        else:
+            raise ParamsError(f"unknown configuration '{name}'; choose one of {self.variant_names}")
+        base = self.ours().recorded()
+        if over.preset == "paper":
+            base = _merge(base, self.paper.changes())
+        return validate(Variant, _merge(base, over.changes()), where)
 
-class AblationParams(Strict):
-    """Section ``ablation``: ours, the paper, and ours with one change off, on a smaller budget."""
-
-    seeds: Annotated[list[int], Field(min_length=1)]
-    episodes: Annotated[int, Field(ge=1)] = 100
-    max_episode_steps: Annotated[int, Field(ge=1)] = 500
-    workers: Annotated[int, Field(ge=1, le=16)] = 2
-    window: Annotated[int, Field(ge=1)] = 20
-    """Episodes averaged at the start and end of each trial."""
-    variants: dict[str, dict[str, Any] | None]
-    log: LogParams = LogParams()
+    def trained(self) -> Variant:
+        """The configuration the train stage runs (``train.config``)."""
+        return self.variant(self.train.config)
 
 
 def same_schedules(v: Variant, episodes: int, reference: int) -> Variant:
@@ -195,11 +226,10 @@ def same_schedules(v: Variant, episodes: int, reference: int) -> Variant:
     return v.model_copy(update={"agent": agent})
 
 
-def describe(spec: dict | None) -> str:
+def describe(over: Overrides | None) -> str:
     """'agent.gamma=1.0, reward.shaping=True' for a variant's overrides."""
-    spec = dict(spec or {})
-    preset = spec.pop("preset", None)
-    flat: list[str] = [] if preset in (None, "ours") else [f"the {preset} configuration"]
+    over = over or Overrides()
+    flat: list[str] = [] if over.preset == "ours" else [f"the {over.preset} configuration"]
 
     def walk(prefix: str, d: dict) -> None:
         for k, v in d.items():
@@ -208,5 +238,5 @@ def describe(spec: dict | None) -> str:
             else:
                 flat.append(f"{prefix}{k}={v}")
 
-    walk("", spec)
+    walk("", over.changes())
     return ", ".join(flat) or "none (ours)"

@@ -12,45 +12,34 @@ SPL = mean_i S_i · ℓ_i / max(p_i, ℓ_i), with ℓ_i the shortest path from t
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from pydantic import Field
 
+from homing.experiment.config import EvaluateParams
 from homing.experiment.spec import RunSpec
-from homing.params import Strict
+
+if TYPE_CHECKING:
+    from homing.experiment.inputs import Inputs
 
 POLICIES = ("greedy", "final")
 
 
-class EvaluateParams(Strict):
-    """Section ``evaluate`` of params.yaml (all ours: the paper reports no evaluation protocol)."""
-
-    seed: int = 2008
-    starts: Annotated[int, Field(ge=0)] = 50
-    """Other start poses, stratified over the arena (one per grid cell, random heading)."""
-    abductions: Annotated[int, Field(ge=0)] = 10
-    abduct_after: Annotated[int, Field(ge=1)] = 20
-    """Steps from the training start before the robot is displaced."""
-    max_episode_steps: Annotated[int, Field(ge=1)] = 300
-    success_radius: Annotated[float, Field(gt=0)] = 0.15
-    success_heading_deg: Annotated[float, Field(gt=0)] = 30.0
-    start_clearance: Annotated[float, Field(ge=0)] = 0.02
-    """Extra room between a start's robot footprint and any wall or object."""
-    planner_radius: Annotated[float, Field(gt=0)] = 0.03
-    planner_heading_deg: Annotated[float, Field(gt=0)] = 15.0
-    policies: list[Literal["greedy", "final"]] = list(POLICIES)
-
-
 @dataclass(frozen=True)
 class Start:
+    """Where an evaluation episode starts, and the planner's shortest path from there."""
+
     kind: str
     """'training', 'random' or 'abduction'."""
     pose: tuple[float, float, float]
     displaced_to: tuple[float, float, float] | None = None
+    """An abduction's pose after ``abduct_after`` steps (section VI); homing starts there."""
     home_in_view: bool = False
+    shortest_steps: int = -1
+    """Fewest actions to a stored-view pose (-1: the planner found none)."""
+    shortest_m: float = math.nan
 
 
 def start_poses(world, views, p: EvaluateParams) -> list[Start]:
@@ -97,14 +86,16 @@ def start_poses(world, views, p: EvaluateParams) -> list[Start]:
     return out
 
 
-def plan_length(world, pose, views, p: EvaluateParams) -> tuple[int, float]:
-    """Shortest path (actions, metres) from ``pose`` to a stored-view pose, by the planner."""
+def planned(world, start: Start, views, p: EvaluateParams) -> Start:
+    """``start`` with the planner's shortest path (actions, metres) to a stored-view pose."""
     from homing.sim.planner import shortest_path
 
+    pose = start.displaced_to or start.pose
     plan = shortest_path(world, pose, views, p.planner_radius, p.planner_heading_deg)
     if plan.steps < 0:
-        return -1, math.nan
-    return plan.steps, float(np.hypot(*np.diff(plan.path[:, :2], axis=0).T).sum())
+        return start
+    metres = float(np.hypot(*np.diff(plan.path[:, :2], axis=0).T).sum())
+    return replace(start, shortest_steps=plan.steps, shortest_m=metres)
 
 
 def spl(success: np.ndarray, shortest: np.ndarray, taken: np.ndarray) -> float:
@@ -119,23 +110,22 @@ class EvalSpec(RunSpec):
     """One trained trial's evaluation: <out>/logs/<policy>/trial_KK/episode_EEEE.mcap, where
     the episode number is the start's index."""
 
-    checkpoint: str
-    evaluate: dict
-    starts: list
-    """[(kind, pose, displaced_to, home_in_view, shortest_steps, shortest_m)]"""
+    checkpoint: Path
+    evaluate: EvaluateParams
+    starts: list[Start]
     episodes_trained: int
 
 
 def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
     """Every policy × start of one trial; returns one row per episode."""
-    from homing.experiment.build import record_step
+    from homing.experiment.task import step_record
     from homing.experiment.train import load_checkpoint
     from homing.learner import action_probabilities, sample_action
     from homing.records import RunMeta, RunRecorder
     from homing.sim.planner import near_any
 
-    p = EvaluateParams.model_validate(spec.evaluate)
-    x = spec.experiment(spec.episodes_trained, 0, p.max_episode_steps, learn_sigma=False)
+    p = spec.evaluate
+    x = spec.experiment(spec.episodes_trained, 0, learn_sigma=False)
     views, vision, agent, env, arena = x.views, x.vision, x.agent, x.env, x.arena
     step_period = x.world.actions.control_period  # the logs' clock (x is reused below)
     load_checkpoint(Path(spec.checkpoint), agent, vision)  # θ, centring and σ as trained
@@ -146,23 +136,26 @@ def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
     tol = math.radians(p.success_heading_deg)
     rows = []
     for policy in p.policies:
-        for index, (kind, pose, displaced_to, home_in_view, best_steps, best_m) in enumerate(
-            spec.starts
-        ):
+        for index, start in enumerate(spec.starts):
+            pose, displaced_to = start.pose, start.displaced_to
             episode_meta = RunMeta(
                 params=spec.params,
                 seed=p.seed,
                 arena={**arena, "start": {"x": pose[0], "y": pose[1], "yaw": pose[2]}},
                 step_period=step_period,
             )
-            recorder = RunRecorder(Path(spec.out) / "logs" / policy, episode_meta, **spec.log)
+            recorder = RunRecorder(
+                spec.out / "logs" / policy, episode_meta, **spec.log.model_dump()
+            )
             obs, info = env.reset(options={"pose": pose})
             m = info["measures"]
             poses, displaced_at = [info["pose"]], None
             with recorder.episode(spec.trial, index) as log:
-                for t in range(1, p.max_episode_steps + 1):
+                t = 0
+                while True:
+                    t += 1
                     if displaced_to is not None and t == p.abduct_after + 1:
-                        m = vision.observe(env.place(*displaced_to), update_sigma=False)
+                        m = vision.observe(env.unwrapped.place(*displaced_to), update_sigma=False)
                         poses, displaced_at = [np.array(displaced_to)], t
                     q = agent.q_values(m.phi)
                     if policy == "greedy":
@@ -172,11 +165,13 @@ def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
                         action = sample_action(probs, rng)
                         exploratory = bool(q[action] < q.max())
                     obs, r, terminated, truncated, info = env.step(action)
+                    truncated = truncated and not terminated  # home on the last step is home
                     m = info["measures"]
                     poses.append(info["pose"])
                     eps = final_epsilon if policy == "final" else 0.0
-                    record_step(
-                        log, t, obs, info, action, q, exploratory, eps, 0.0, terminated, truncated
+                    choice = dict(action=action, q=q, exploratory=exploratory, epsilon=eps)
+                    log.write_step(
+                        step_record(t, obs, info, terminated, truncated, alpha=0.0, **choice)
                     )
                     if terminated or truncated:
                         break
@@ -192,15 +187,15 @@ def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
                     "trial": spec.trial,
                     "policy": policy,
                     "start": index,
-                    "kind": kind,
-                    "home_in_view": home_in_view,
+                    "kind": start.kind,
+                    "home_in_view": start.home_in_view,
                     "terminated": bool(terminated),
                     "success": bool(terminated and at_home),
                     "false_termination": bool(terminated and not at_home),
                     "steps": t - (displaced_at - 1 if displaced_at else 0),
                     "path_m": float(np.hypot(*np.diff(xy[:, :2], axis=0).T).sum()),
-                    "shortest_steps": best_steps,
-                    "shortest_m": best_m,
+                    "shortest_steps": start.shortest_steps,
+                    "shortest_m": start.shortest_m,
                     "final_distance": float(min(math.hypot(x - v.x, y - v.y) for v in views)),
                 }
             )
@@ -247,3 +242,60 @@ def summarise(rows: list[dict]) -> dict:
             "spl": spl(success, shortest, taken),
         }
     return out
+
+
+@dataclass(frozen=True)
+class EvaluationResult:
+    summary: dict[str, Any]
+    """data/metrics/evaluate.json."""
+    rows: list[dict[str, Any]]
+    """One per episode: evaluate/episodes.tsv."""
+    starts: list[dict[str, Any]]
+    """evaluate/starts.json: every start with its shortest path."""
+
+
+def evaluate(inputs: Inputs, train_dir: Path, out: Path) -> EvaluationResult:
+    """Every trained trial of ``train_dir``, each policy of ``evaluate.policies``, from the
+    training start, the stratified starts and the abductions; logs under ``out``."""
+    import shutil
+
+    from tqdm import tqdm
+
+    from homing.errors import HomingError
+    from homing.experiment.parallel import run_parallel
+    from homing.experiment.train import CHECKPOINT, trial_dir
+
+    params, p = inputs.params, inputs.params.evaluate
+    train, world = params.train, params.world
+    variant = params.trained()
+    views = inputs.view_poses(variant)
+    checkpoints = [trial_dir(train_dir, k) / CHECKPOINT for k in range(len(train.seeds))]
+    missing = [str(c) for c in checkpoints if not c.exists()]
+    if missing:
+        raise HomingError(f"no trained learner at {missing[0]}; run 'dvc repro train' first")
+
+    if out.exists():  # a fresh evaluation: stale logs would mix with the new ones
+        shutil.rmtree(out)
+    poses = tqdm(start_poses(world, views, p), desc="shortest paths", unit="start", leave=False)
+    starts = [planned(world, s, views, p) for s in poses]
+    recorded = {"evaluate": p.model_dump(), "train": train.model_dump()}
+    fields = inputs.run_fields(variant, out, recorded, train.log, p.max_episode_steps)
+    specs = [
+        EvalSpec(
+            trial=k,
+            checkpoint=c,
+            evaluate=p,
+            starts=starts,
+            episodes_trained=train.episodes,
+            **fields,
+        )
+        for k, c in enumerate(checkpoints)
+    ]
+    total = len(specs) * len(starts) * len(p.policies)
+    results = run_parallel(run_evaluation, specs, train.workers, "evaluate episodes", total)
+    rows = [r for rs in results for r in rs]
+    summary = summarise(rows)
+    summary["success_radius_m"] = p.success_radius
+    summary["success_heading_deg"] = p.success_heading_deg
+    listed = [{"index": i, **asdict(s)} for i, s in enumerate(starts)]
+    return EvaluationResult(summary, rows, listed)

@@ -1,9 +1,15 @@
-"""What one trial or one evaluation needs, as plain data: specs cross process boundaries."""
+"""What one trial or one evaluation needs, as typed values: specs cross process boundaries
+(they pickle) and every worker builds its experiment from one."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from homing.experiment.config import LogParams, Variant
+from homing.sim.config import WorldConfig
+from homing.vision import FeaturesConfig
 
 if TYPE_CHECKING:
     from homing.experiment.build import Experiment
@@ -14,21 +20,20 @@ class RunSpec:
     """The fields a training trial and an evaluation share."""
 
     trial: int
-    out: str
+    out: Path
     """Run directory; each kind of run lays out its logs below it."""
-    world: dict
-    variant: dict
-    features: dict
-    thresholds: dict
-    snapshots: str
-    params: dict
-    """Recorded in every log's metadata."""
-    log: dict
-    """jpeg_quality and phi_dtype of the episode logs."""
+    world: WorldConfig
+    """The world, its step limit already the stage's."""
+    variant: Variant
+    features: FeaturesConfig
+    thresholds: tuple[float, float]
+    """(ψ, ψ′) calibrated for the variant's termination rule and stored views."""
+    snapshots: Path
+    params: dict[str, Any]
+    """What the run's results depend on: recorded in every log's metadata."""
+    log: LogParams
 
-    def experiment(
-        self, episodes: int, seed: int, max_episode_steps: int | None, learn_sigma: bool
-    ) -> Experiment:
+    def experiment(self, episodes: int, seed: int, learn_sigma: bool) -> Experiment:
         """World, stored views, vision, reward and learner built from the spec."""
         # Imported here: worker processes import SAPIEN only after their environment is set.
         from homing.experiment.build import build_experiment
@@ -41,6 +46,5 @@ class RunSpec:
             self.snapshots,
             episodes,
             seed,
-            max_episode_steps,
             learn_sigma,
         )

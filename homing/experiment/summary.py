@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 WINDOW = 50
-"""Episodes averaged at the start and end of a trial (the issue's convergence test)."""
+"""Episodes averaged at the start and end of a trial; the convergence test asks the last
+window's mean steps to be at most a third of the first's."""
 
 
 def trial_summary(rows: list[dict], window: int = WINDOW) -> dict:

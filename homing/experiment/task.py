@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from homing.records import StepRecord
 from homing.sim.env import TaskResult
 from homing.vision import HomingReward, HomingVision
 
@@ -34,3 +35,23 @@ class JDMTask:
         measures = self.vision.observe(observation, update_sigma=self.learn_sigma)
         parts = self.reward.step(measures.jdm_bar, measures.home)
         return TaskResult(parts.total, measures.home, {"measures": measures, "reward_parts": parts})
+
+
+def step_record(
+    t: int, obs: np.ndarray, info: dict[str, Any], terminated: bool, truncated: bool, **choice: Any
+) -> StepRecord:
+    """One env step for the episode log: what the task measured, and ``choice`` (action, q,
+    exploratory, epsilon, alpha) from whoever chose the action."""
+    m = info["measures"]
+    return StepRecord(
+        step=t,
+        image=obs,
+        phi=m.phi,
+        reward=info["reward_parts"],
+        jdm=m.jdm,
+        jdm_mean=m.jdm_bar,
+        pose=tuple(info["pose"]),
+        terminated=terminated,
+        truncated=truncated,
+        **choice,
+    )

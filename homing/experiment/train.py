@@ -20,8 +20,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from homing.experiment.config import LogParams, Variant
 from homing.experiment.parallel import run_parallel
 from homing.experiment.spec import RunSpec
+from homing.records.meta import params_hash
 
 if TYPE_CHECKING:
     from homing.experiment.inputs import Inputs
@@ -36,30 +38,33 @@ class TrialSpec(RunSpec):
 
     seed: int
     episodes: int
-    max_episode_steps: int | None = None
 
 
-def trial_specs(
-    inputs: Inputs,
-    variant: dict,
-    seeds: list[int],
-    episodes: int,
-    out: Path,
-    recorded: dict,
-    log: dict,
-    max_episode_steps: int,
-) -> list[TrialSpec]:
-    """One TrialSpec per seed, sharing the stage's inputs."""
-    return [
-        TrialSpec(
-            trial=k,
-            seed=seed,
-            episodes=episodes,
-            max_episode_steps=max_episode_steps,
-            **inputs.run_fields(variant, out, recorded, log),
-        )
-        for k, seed in enumerate(seeds)
+@dataclass(frozen=True)
+class Budget:
+    """Trials × episodes × steps of one configuration's run."""
+
+    seeds: list[int]
+    episodes: int
+    max_episode_steps: int
+
+
+def prepare_trials(
+    inputs: Inputs, variant: Variant, budget: Budget, out: Path, log: LogParams, **record: Any
+) -> tuple[list[TrialSpec], bool]:
+    """One TrialSpec per seed of ``budget``, and whether ``out`` holds this run already.
+
+    ``record`` names the stage's sections that shape the result; with the inputs they make
+    the run's fingerprint: a run directory with another fingerprint is emptied, one with the
+    same is resumed from its checkpoints."""
+    recorded = inputs.recorded(variant, **record)
+    resumed = prepare_run_dir(out, params_hash(recorded))
+    fields = inputs.run_fields(variant, out, recorded, log, budget.max_episode_steps)
+    specs = [
+        TrialSpec(trial=k, seed=seed, episodes=budget.episodes, **fields)
+        for k, seed in enumerate(budget.seeds)
     ]
+    return specs, resumed
 
 
 def trial_dir(out: str | Path, trial: int) -> Path:
@@ -83,9 +88,22 @@ def write_tsv(path: Path, rows: list[dict[str, Any]]) -> None:
     _atomic_write(path, write)
 
 
-def read_tsv(path: Path) -> list[dict[str, float]]:
+def read_tsv(path: Path) -> list[dict[str, Any]]:
+    """Rows of a TSV that ``write_tsv`` wrote: numbers as int or float, True/False as bool,
+    anything else as text."""
     with open(path, newline="") as f:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f, delimiter="\t")]
+        return [{k: _value(v) for k, v in row.items()} for row in csv.DictReader(f, delimiter="\t")]
+
+
+def _value(v: str) -> Any:
+    if v in ("True", "False"):
+        return v == "True"
+    for kind in (int, float):
+        try:
+            return kind(v)
+        except ValueError:
+            pass
+    return v
 
 
 def save_checkpoint(path: Path, agent, vision, rows: list[dict], next_episode: int) -> None:
@@ -147,11 +165,11 @@ def run_trial(
 ) -> list[dict]:
     """Train one trial (resuming from its checkpoint if there is one); returns its metrics rows."""
     # Imports here: worker processes import SAPIEN only after their environment is set.
-    from homing.experiment.build import record_step
-    from homing.records import RunMeta, RunRecorder
+    from homing.experiment.task import step_record
+    from homing.records import RunMeta, RunRecorder, episode_path
 
     # ---- set-up: world, stored views, vision, reward, learner --------------------------
-    x = spec.experiment(spec.episodes, spec.seed, spec.max_episode_steps, learn_sigma=True)
+    x = spec.experiment(spec.episodes, spec.seed, learn_sigma=True)
     world, views, vision, agent, env = x.world, x.views, x.vision, x.agent, x.env
     run_meta = RunMeta(
         params=spec.params,
@@ -159,7 +177,8 @@ def run_trial(
         arena=x.arena,
         step_period=world.actions.control_period,
     )
-    recorder = RunRecorder(Path(spec.out) / "logs", run_meta, **spec.log)
+    logs = Path(spec.out) / "logs"
+    recorder = RunRecorder(logs, run_meta, **spec.log.model_dump())
 
     # ---- resume from the last finished episode -----------------------------------------
     tdir = trial_dir(spec.out, spec.trial)
@@ -168,31 +187,34 @@ def run_trial(
     start = 0
     if (tdir / CHECKPOINT).exists():
         rows, start = load_checkpoint(tdir / CHECKPOINT, agent, vision)
-    logs = Path(spec.out) / "logs" / f"trial_{spec.trial:02d}"
-    for stale in logs.glob("*.part"):  # the episode a kill interrupted is run again
-        stale.unlink()
+    for stale in episode_path(logs, spec.trial, 0).parent.glob("*.part"):
+        stale.unlink()  # the episode a kill interrupted is run again
 
     # ---- the Sarsa(λ) loop of Fig. 3 -----------------------------------------------------
     for episode in range(start, spec.episodes):
-        obs, info = env.reset(seed=spec.seed)
+        # Gymnasium's contract: seed once, at the first reset (the start is fixed, so a
+        # resumed trial's first reset draws nothing the uninterrupted one would not).
+        obs, info = env.reset(seed=spec.seed if episode == start else None)
         m = info["measures"]
         out = agent.begin_episode(m.phi)
         alpha, epsilon = agent.alpha, agent.epsilon
         poses = [info["pose"]]
-        episode_path = (
-            Path(spec.out) / "logs" / f"trial_{spec.trial:02d}" / f"episode_{episode:04d}.mcap"
-        )
-        if episode_path.exists():  # finished before a kill, but its checkpoint was not written
-            episode_path.unlink()
+        path = episode_path(logs, spec.trial, episode)
+        if path.exists():  # finished before a kill, but its checkpoint was not written
+            path.unlink()
         with recorder.episode(spec.trial, episode) as log:
-            for t in range(1, world.max_episode_steps + 1):
+            t = 0
+            while True:
+                t += 1
                 q, action, exploratory = out.q_values, out.action, out.exploratory
                 obs, r, terminated, truncated, info = env.step(action)
+                truncated = truncated and not terminated  # home on the last step is home
                 m = info["measures"]
                 out = agent.step(r, m.phi, terminated)  # CRUCIAL: learns, then picks a_{t+1}
                 poses.append(info["pose"])
-                record_step(
-                    log, t, obs, info, action, q, exploratory, epsilon, alpha, terminated, truncated
+                choice = dict(action=action, q=q, exploratory=exploratory, epsilon=epsilon)
+                log.write_step(
+                    step_record(t, obs, info, terminated, truncated, alpha=alpha, **choice)
                 )
                 if progress and t % 50 == 0:
                     progress("step", spec.trial, episode, t)
@@ -250,3 +272,38 @@ def run_trials(specs: list[TrialSpec], workers: int, desc: str = "train") -> dic
     done = sum(episodes_done(trial_dir(s.out, s.trial) / CHECKPOINT) for s in specs)
     results = run_parallel(run_trial, specs, workers, desc, total, done)
     return {s.trial: r for s, r in zip(specs, results, strict=True)}
+
+
+# ---- the train stage ------------------------------------------------------------------
+
+CURVE_COLUMNS = ("steps", "return", "epsilon", "alpha", "explore_share", "reached_home")
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    metrics: dict[str, Any]
+    """data/metrics/train.json: headline numbers per trial and over trials."""
+    curves: list[dict[str, Any]]
+    """data/plots/train.tsv: per episode, each column's mean and spread over trials."""
+    resumed: bool
+
+
+def train(inputs: Inputs, out: Path) -> TrainResult:
+    """Section V: ``train.config`` trained for ``train.seeds`` × ``train.episodes`` into ``out``,
+    resuming a run of the same fingerprint; its headline numbers against the planner."""
+    from homing.experiment import summary
+    from homing.sim.planner import shortest_path
+
+    p = inputs.params.train
+    variant = inputs.params.trained()
+    budget = Budget(p.seeds, p.episodes, p.max_episode_steps)
+    specs, resumed = prepare_trials(inputs, variant, budget, out, p.log, train=p.model_dump())
+    per_trial = run_trials(specs, p.workers, desc=f"train[{p.config}]")
+
+    world, near = inputs.params.world, inputs.thresholds["near"]
+    start, views = (world.start.x, world.start.y, world.start.yaw), inputs.view_poses(variant)
+    best = shortest_path(world, start, views)
+    fewest = shortest_path(world, start, views, near["radius_m"], near["heading_deg"])
+    metrics = summary.run_summary(per_trial, best.steps, fewest.steps)
+    metrics["config"] = p.config
+    return TrainResult(metrics, summary.curves(per_trial, CURVE_COLUMNS), resumed)

@@ -3,7 +3,7 @@
 Pure numpy; knows nothing of images, the simulator or the logs.
 """
 
-from homing.learner.actions import Action
+from homing.actions import Action
 from homing.learner.agent import EpisodeStats, SarsaLambda, StepOutput
 from homing.learner.centring import FeatureCentring
 from homing.learner.config import SarsaConfig

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from homing.learner.actions import Action
+from homing.actions import Action
 from homing.learner.centring import FeatureCentring
 from homing.learner.config import SarsaConfig
 from homing.learner.policy import action_probabilities, greedy_mask, sample_action
@@ -279,7 +279,7 @@ class SarsaLambda:
         statistics, episode counter and in-episode position, config and the RNG state."""
         meta = {
             "version": STATE_VERSION,
-            "config": self.config.to_dict(),
+            "config": self.config.model_dump(),
             "counters": {k: getattr(self, k) for k in self._COUNTERS},
             "bit_generator": type(self.rng.bit_generator).__name__,
             "rng_state": self.rng.bit_generator.state,
@@ -297,7 +297,7 @@ class SarsaLambda:
         meta = json.loads(str(state["meta"]))
         if meta["version"] != STATE_VERSION:
             raise ValueError(f"unsupported learner state version {meta['version']}")
-        if SarsaConfig.from_dict(meta["config"]) != self.config:
+        if SarsaConfig.model_validate(meta["config"]) != self.config:
             raise ValueError("state was saved with a different SarsaConfig")
         if state["theta"].shape != self.theta.shape:
             raise ValueError(f"theta shape {state['theta'].shape} != {self.theta.shape}")
@@ -323,6 +323,6 @@ class SarsaLambda:
         """A fresh learner that continues exactly where the saved one stopped."""
         with np.load(path, allow_pickle=False) as data:
             state: dict[str, Any] = {k: data[k] for k in data.files}
-        agent = cls(SarsaConfig.from_dict(json.loads(str(state["meta"]))["config"]))
+        agent = cls(SarsaConfig.model_validate(json.loads(str(state["meta"]))["config"]))
         agent.load_state_dict(state)
         return agent

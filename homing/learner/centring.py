@@ -1,4 +1,4 @@
-"""Feature centring with a bias feature (a prototype fix, not in the paper).
+"""Feature centring with a bias feature (ours, not in the paper; docs/learner.md says why).
 
 Most of the 774 RBF features are ≈ 1 in every state (bins empty in both histograms differ by
 0), so with raw φ all states share one drifting value per action. Subtracting a running mean

@@ -1,10 +1,21 @@
-"""Configuration of the Sarsa(λ) learner: a typed dataclass, one docstring per field."""
+"""Configuration of the Sarsa(λ) learner: the ``agent`` section of params.yaml, one type.
+
+Each field defaults to the paper's value where the paper states one (sections IV-G to V-A,
+Fig. 3); the values it leaves open (α₀, n₀, ε_min, how ε falls) have no default and must be
+given. ``n_features`` and ``final_episode`` are set by the experiment that builds the learner
+(from the vision front end and the stage's episodes); params.yaml never states them.
+"""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
+from pydantic import Field, model_validator
+
+from homing.actions import ACTIONS
+from homing.params import Strict
+
+Prob = Annotated[float, Field(ge=0, le=1)]
 PolicyKind = Literal["eps_gibbs", "eps_greedy", "gibbs"]
 AlphaSchedule = Literal["boyan", "constant"]
 EpsilonSchedule = Literal["exponential", "linear", "constant"]
@@ -12,43 +23,45 @@ TraceKind = Literal["accumulating", "replacing"]
 UpdateForm = Literal["paper", "textbook"]
 ScheduleClock = Literal["episodes", "arrivals"]
 
+SIZES = frozenset({"n_features", "n_actions", "final_episode", "tracked_components"})
+"""Fields the experiment sets (not params.yaml): left out of a run's recorded params."""
 
-@dataclass(frozen=True)
-class SarsaConfig:
-    """Everything the learner needs; ``SarsaConfig.paper()`` is the paper's configuration.
 
-    The defaults are the paper's choices where it states them; α₀, n₀, ε_min and the ε schedule
-    are not stated in the paper (docs/learner.md lists every such choice).
-    """
+class SarsaConfig(Strict):
+    """Everything the learner needs. The field order is part of the checkpoint format."""
 
-    n_features: int
-    """n: length of the feature vector φ(s) handed to the learner (774 in the paper)."""
-    n_actions: int = 3
+    model_config = {**Strict.model_config, "populate_by_name": True}
+
+    n_features: Annotated[int, Field(ge=1)] = 774
+    """n: length of φ(s) handed to the learner (the paper's n = m·|C|·|B| = 3·3·86 = 774)."""
+    n_actions: Annotated[int, Field(ge=1)] = len(ACTIONS)
     """|A|; one linear network θ(a) per action (section IV-H)."""
-    gamma: float = 1.0
-    """γ, the discount rate (section V-A: 1). The prototype needed 0.98."""
-    lam: float = 0.8
-    """λ, the eligibility-trace decay (section V-A: 0.8)."""
+    gamma: Prob = 1.0
+    """γ, the discount rate (section V-A: 1)."""
+    lam: Prob = Field(0.8, alias="lambda")
+    """λ, the eligibility-trace decay (section V-A: 0.8); ``lambda`` in params.yaml."""
     alpha_schedule: AlphaSchedule = "boyan"
     """'boyan': α per episode from eq. 14; 'constant': α = alpha0 throughout."""
-    alpha0: float = 1e-4
-    """α₀ of eq. 14 (not given in the paper; the prototype tried 1e-4 to 1e-3)."""
-    n0: float = 0.2
-    """n₀ of eq. 14, a fraction of final_episode (not given in the paper)."""
-    final_episode: int = 500
-    """N = final_episode of eq. 14 and of the ε schedule (section V: 500 episodes)."""
+    alpha0: Annotated[float, Field(ge=0)]
+    """α₀ of eq. 14 (the paper: 'a low learning rate', no value)."""
+    n0: Annotated[float, Field(gt=0)]
+    """n₀ of eq. 14, as a fraction of final_episode (no value in the paper)."""
+    final_episode: Annotated[int, Field(ge=1)] = 500
+    """N of eq. 14 and of the ε schedule (section V: 500 episodes)."""
     policy: PolicyKind = "eps_gibbs"
     """'eps_gibbs': (Gibbs + ε-greedy)/2 (eq. 17); pure 'eps_greedy' (eq. 16); 'gibbs' (eq. 15)."""
-    temperature: float = 1.0
-    """τ of the Gibbs soft-max, exp(Q/τ) (the paper's eq. 15 has τ = 1)."""
-    epsilon_schedule: EpsilonSchedule = "exponential"
-    """How ε falls per episode from epsilon0 to epsilon_min; 'constant' keeps epsilon0."""
-    epsilon0: float = 0.5
+    temperature: Annotated[float, Field(gt=0)] = 1.0
+    """τ of the Gibbs soft-max, exp(Q/τ) (eq. 15 has τ = 1)."""
+    epsilon_schedule: EpsilonSchedule
+    """How ε falls per episode from epsilon0 to epsilon_min ('through episodes', no form given);
+    'constant' keeps epsilon0."""
+    epsilon0: Prob = 0.5
     """ε at episode 1 (section V-B: 'almost 50%')."""
-    epsilon_min: float = 0.05
-    """ε after the decay (not given in the paper)."""
-    epsilon_decay_fraction: float = 0.6
-    """ε reaches epsilon_min after this fraction of final_episode, then stays there."""
+    epsilon_min: Prob
+    """ε after the decay (no value in the paper)."""
+    epsilon_decay_fraction: Annotated[float, Field(gt=0)]
+    """ε reaches epsilon_min after this fraction of final_episode, then stays there; above 1,
+    not within the run (a short run keeping a longer run's schedule)."""
     schedule_clock: ScheduleClock = "episodes"
     """What the α (eq. 14) and ε schedules count. 'episodes': the episode number, as the paper
     ('dropped gradually through episodes'). 'arrivals' (ours): 1 + the number of episodes that
@@ -61,31 +74,24 @@ class SarsaConfig:
     theta_init: float = 1.0
     """θ₀: every weight starts here (Fig. 3: θ₀(a) = 1), unless pessimistic_init."""
     centring: bool = False
-    """Prototype fix 1: subtract a running mean from φ and append a bias feature (constant 1)."""
+    """Ours: subtract a running mean from φ and append a bias feature (constant 1)."""
     pessimistic_init: bool = False
-    """Prototype fix 2: bias weight starts at bias_init, the others at weight_init. Appends the
-    bias feature even without centring."""
-    bias_init: float = -50.0
-    """Initial bias weight when pessimistic_init."""
+    """Ours: the bias weight starts at bias_init, the others at weight_init. Appends the bias
+    feature even without centring."""
+    bias_init: float = 0.0
+    """Initial bias weight when pessimistic_init (not in the paper; 0 is neutral)."""
     weight_init: float = 0.0
-    """Initial value of the non-bias weights when pessimistic_init."""
-    tracked_components: tuple[int, ...] = ()
+    """Initial value of the non-bias weights when pessimistic_init (not in the paper)."""
+    tracked_components: tuple[Annotated[int, Field(ge=0)], ...] = ()
     """θ component indices reported per episode (Fig. 5c); empty: 5 evenly spread indices."""
 
-    def __post_init__(self) -> None:
-        if self.n_features < 1 or self.n_actions < 1:
-            raise ValueError("n_features and n_actions must be >= 1")
-        if not (0.0 <= self.gamma <= 1.0 and 0.0 <= self.lam <= 1.0):
-            raise ValueError("gamma and lam must be in [0, 1]")
-        if self.final_episode < 1 or self.temperature <= 0:
-            raise ValueError("final_episode must be >= 1 and temperature > 0")
-        if not 0.0 <= self.epsilon_min <= self.epsilon0 <= 1.0:
-            raise ValueError("need 0 <= epsilon_min <= epsilon0 <= 1")
-        if any(not 0 <= i < self.n_features for i in self.tracked_components):
-            raise ValueError("tracked_components must index the features")
-        object.__setattr__(
-            self, "tracked_components", tuple(int(i) for i in self.tracked_components)
-        )
+    @model_validator(mode="after")
+    def _consistent(self) -> SarsaConfig:
+        if self.epsilon_min > self.epsilon0:
+            raise ValueError("epsilon_min: must not exceed epsilon0")
+        if any(i >= self.n_features for i in self.tracked_components):
+            raise ValueError("tracked_components: must index the features")
+        return self
 
     @property
     def has_bias(self) -> bool:
@@ -98,36 +104,25 @@ class SarsaConfig:
         return self.n_features + int(self.has_bias)
 
     @classmethod
-    def paper(
-        cls, n_features: int = 774, final_episode: int = 500, **overrides: Any
-    ) -> SarsaConfig:
-        """The paper as written: θ₀ = 1, γ = 1, λ = 0.8, Boyan α, (Gibbs + ε-greedy)/2 with ε from
-        0.5, accumulating traces, Fig. 3's update; no centring, no bias, no pessimistic start."""
-        return replace(cls(n_features=n_features, final_episode=final_episode), **overrides)
+    def paper(cls, **overrides: Any) -> SarsaConfig:
+        """The paper's stated values, with stand-ins for the values it leaves open (α₀ = 1e-4,
+        n₀ = 0.2, ε from 0.5 to 0.05 exponentially over 60 % of the run), for tests and
+        benchmarks; ``overrides`` by field name. A run's values come from params.yaml."""
+        open_values: dict[str, Any] = {
+            "alpha0": 1e-4,
+            "n0": 0.2,
+            "epsilon_min": 0.05,
+            "epsilon_decay_fraction": 0.6,
+            "epsilon_schedule": "exponential",
+        }
+        return cls(**{**open_values, **overrides})
 
-    @classmethod
-    def prototype(
-        cls, n_features: int = 774, final_episode: int = 400, **overrides: Any
-    ) -> SarsaConfig:
-        """What made the prototype learn (reference/feasibility.md): centring + bias, bias weight
-        −50 and others 0, γ = 0.98, α₀ = 1e-3 (use with a cost-only reward)."""
-        base = cls(
-            n_features=n_features,
-            final_episode=final_episode,
-            gamma=0.98,
-            alpha0=1e-3,
-            centring=True,
-            pessimistic_init=True,
-            bias_init=-50.0,
-            weight_init=0.0,
+    def sized(self, n_features: int, final_episode: int) -> SarsaConfig:
+        """This configuration for a front end of ``n_features`` and a run of ``final_episode``."""
+        return self.model_validate(
+            {**self.model_dump(), "n_features": n_features, "final_episode": final_episode}
         )
-        return replace(base, **overrides)
 
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> SarsaConfig:
-        d = dict(d)
-        d["tracked_components"] = tuple(d.get("tracked_components", ()))
-        return cls(**d)
+    def recorded(self) -> dict[str, Any]:
+        """The section as params.yaml spells it, without the sizes the experiment sets."""
+        return self.model_dump(by_alias=True, exclude=set(SIZES))

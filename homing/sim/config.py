@@ -13,13 +13,11 @@ from typing import Annotated, Literal
 import pydantic
 from pydantic import Field
 
+from homing.actions import ACTIONS
 from homing.params import Strict
 
 Positive = Annotated[float, Field(gt=0)]
 Colour = Annotated[list[Annotated[float, Field(ge=0, le=1)]], Field(min_length=3, max_length=3)]
-
-ACTIONS = ("Left_Forward", "Right_Forward", "Go_Forward")
-"""The paper's three actions (section IV-D), in the order of the action index."""
 
 
 class Pose2D(Strict):
@@ -211,12 +209,12 @@ class WorldConfig(Strict):
     """The home point; the stored views face it (section IV-B)."""
     start: Pose2D
     """The training start, from which home is not in view (section V)."""
-    max_episode_steps: Annotated[int, Field(ge=1)] = 1000
-    """Step limit that truncates an episode (ours; the paper gives none)."""
+    max_episode_steps: Annotated[int, Field(ge=1)]
+    """Step limit that truncates an episode (the paper gives none): the env's ``TimeLimit``."""
     contact_friction: Annotated[float, Field(ge=0.0, le=2.0)] = 0.3
     """Friction between the robot and walls or objects (PhysX's default, 0.3). A turn pressed
     into a corner is then mostly pinned; 0 lets the robot slide and turn free, but learned
-    worse (docs/experiments.md, round 4)."""
+    worse (docs/notebook.md, "the contact friction")."""
 
     def obstacles(self) -> list[tuple[str, float, float, float]]:
         """(name, x, y, radius) of each object's footprint."""

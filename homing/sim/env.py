@@ -13,8 +13,9 @@ pair of wheel speeds for one control period.
 
 ## Reward and Episode End
 Given by a pluggable ``Task`` (reward and termination from the paper's JDM live outside the
-simulator). The default ``NoTask`` gives reward 0 and never terminates. An episode is
-truncated after ``max_episode_steps`` steps.
+simulator). The default ``NoTask`` gives reward 0 and never terminates. The step limit is not
+the env's: ``make_env`` (or ``gym.make``) wraps it in Gymnasium's ``TimeLimit`` at
+``world.max_episode_steps``, which truncates the episode.
 
 ## Starting State
 The training start of ``params.yaml``, or ``options={"pose": (x, y, yaw)}`` (yaw in radians).
@@ -34,8 +35,9 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
+from homing.actions import ACTIONS
 from homing.params import load_section, validate
-from homing.sim.config import ACTIONS, WorldConfig
+from homing.sim.config import WorldConfig
 from homing.sim.world import World
 
 
@@ -114,14 +116,13 @@ class HomingEnv(gym.Env):
         self._obs = self.world.render()
         x, y, yaw = self.world.pose()
         result = self.task.evaluate(self._obs)
-        truncated = not result.terminated and self._steps >= self.cfg.max_episode_steps
         info = {
             "pose": np.array([x, y, yaw]),
             "step": self._steps,
             "moved": math.hypot(x - x0, y - y0),
             **result.info,
         }
-        return self._obs, float(result.reward), bool(result.terminated), bool(truncated), info
+        return self._obs, float(result.reward), bool(result.terminated), False, info
 
     def place(self, x: float, y: float, yaw: float) -> np.ndarray:
         """Move the robot mid-episode (the paper's abduction, section VI); returns the new view."""

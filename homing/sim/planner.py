@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from homing.sim.config import ACTIONS, Pose2D, WorldConfig
+from homing.actions import ACTIONS
+from homing.sim.config import Pose2D, WorldConfig
 
 
 @dataclass(frozen=True)

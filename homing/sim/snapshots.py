@@ -26,10 +26,10 @@ class SnapshotsConfig(Strict):
 
     m: Annotated[int, Field(ge=1, le=16)] = 3
     """Number of stored views (section V: m = 3)."""
-    distance: Annotated[float, Field(gt=0)] = 0.12
-    """Distance of each stored view from the home point (ours)."""
-    angles_deg: list[float] = [-30.0, 0.0, 30.0]
-    """Directions of the views around the home heading (ours)."""
+    distance: Annotated[float, Field(gt=0)]
+    """Distance of each stored view from the home point (not in the paper)."""
+    angles_deg: list[float]
+    """Directions of the views around the home heading (not in the paper)."""
 
     @model_validator(mode="after")
     def _one_angle_per_view(self) -> SnapshotsConfig:

@@ -22,7 +22,7 @@ SETUP_HINT = "run 'make setup' (it installs Mesa's lavapipe >= 24.3 for CPU rend
 # SAPIEN frees its renderer's shared resources with the last scene that uses them, and the
 # first picture after that rebuilds them: about 6.5 s of lavapipe work (benchmarks/bench_env.py,
 # "first picture"). One idle RenderSystem held for the process keeps them, so only a process's
-# first World pays, not every World of an evaluation, an ablation or a test session.
+# first World pays, not every World of an evaluation, an ablation or a test run.
 _RENDER_KEEPALIVE: list[sapien.render.RenderSystem] = []
 
 

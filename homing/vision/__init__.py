@@ -5,11 +5,12 @@ Pure numpy; knows nothing of the simulator or the learner.
 
 from homing.vision.histogram import N_CHANNELS, HistogramBinner, histograms, n_bins, n_features
 from homing.vision.jdm import TerminationRule, is_home, jdm, jdm_bar, jdm_to_views
-from homing.vision.pipeline import HomingVision, ViewMeasures, VisionConfig
+from homing.vision.pipeline import FeaturesConfig, HomingVision, ViewMeasures
 from homing.vision.rbf import SigmaEstimator, rbf_features
 from homing.vision.reward import HomingReward, RewardConfig, RewardParts
 
 __all__ = [
+    "FeaturesConfig",
     "N_CHANNELS",
     "HistogramBinner",
     "HomingReward",
@@ -19,7 +20,6 @@ __all__ = [
     "SigmaEstimator",
     "TerminationRule",
     "ViewMeasures",
-    "VisionConfig",
     "histograms",
     "is_home",
     "jdm",

@@ -4,27 +4,24 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Annotated
 
 import numpy as np
+from pydantic import Field
 
+from homing.params import Strict
 from homing.vision.histogram import HistogramBinner
 from homing.vision.jdm import TerminationRule, is_home, jdm_bar, jdm_to_views
 from homing.vision.rbf import SigmaEstimator, rbf_features
 
 
-@dataclass(frozen=True)
-class VisionConfig:
-    """Parameters of the visual front end."""
+class FeaturesConfig(Strict):
+    """Section ``features`` of params.yaml: the histograms and the RBF layer (IV-C, IV-K)."""
 
-    bin_size: int = 3
-    """b: histogram bin width in grey levels; |B| = round(256/b) + 1 (section IV-K, V-A)."""
-    sigma_min: float = 1e-3
-    """Floor on each RBF width σ_i (eq. 19 gives 0 or is undefined at the start)."""
-    psi: float = 0.035
-    """ψ: termination threshold on fraction-histogram JDMs. The paper's 1.7 is on its pixel-count
-    scale (and above the fraction JDM's maximum 2 log 2); 0.035 is the prototype's placeholder."""
-    termination: TerminationRule = "min_channel_view"
-    """Termination test: section IV-E's min over (c, j) (default) or Fig. 3's min_j JDM-bar."""
+    bin_size: Annotated[int, Field(ge=1, le=256)] = 3
+    """b: bin width in grey levels (section V-A: b = 3, so |B| = 86 and n = 774)."""
+    sigma_min: Annotated[float, Field(gt=0)]
+    """Floor on each RBF width σ_i while eq. 19 is still undefined or 0 (not in the paper)."""
 
 
 @dataclass(frozen=True)
@@ -48,18 +45,28 @@ class HomingVision:
 
     Example::
 
-        vision = HomingVision(stored_images, VisionConfig(psi=0.035))
+        vision = HomingVision(stored_images, features, psi=0.01, termination="min_view_mean")
         m = vision.observe(image)          # m.phi → learner, m.jdm_bar → reward, m.home → done
     """
 
-    def __init__(self, stored_views: Sequence[np.ndarray] | np.ndarray, config: VisionConfig):
+    def __init__(
+        self,
+        stored_views: Sequence[np.ndarray] | np.ndarray,
+        features: FeaturesConfig,
+        psi: float,
+        termination: TerminationRule,
+    ):
         stored_views = [np.asarray(v) for v in stored_views]
         if not stored_views:
             raise ValueError("need at least one stored view")
-        self.config = config
-        self.binner = HistogramBinner(config.bin_size, stored_views[0].shape)
+        self.features = features
+        self.psi = psi
+        """ψ: the termination threshold, calibrated on the fraction histograms' JDM scale."""
+        self.termination = termination
+        """Section IV-E's min over (c, j), or Fig. 3's min_j JDM-bar."""
+        self.binner = HistogramBinner(features.bin_size, stored_views[0].shape)
         self.stored = np.stack([self.binner(v) for v in stored_views])  # (m, |C|, |B|)
-        self.sigma = SigmaEstimator(self.stored.shape, config.sigma_min)
+        self.sigma = SigmaEstimator(self.stored.shape, features.sigma_min)
 
     @property
     def n_features(self) -> int:
@@ -75,7 +82,7 @@ class HomingVision:
             self.sigma.update(diff)
         phi = rbf_features(diff, self.sigma.sigma).reshape(-1)
         jdm_vc = jdm_to_views(hist, self.stored)
-        home = is_home(jdm_vc, self.config.psi, self.config.termination)
+        home = is_home(jdm_vc, self.psi, self.termination)
         return ViewMeasures(phi=phi, jdm=jdm_vc, jdm_bar=jdm_bar(jdm_vc), home=home, hist=hist)
 
     def sigma_stats(self) -> dict[str, float]:

@@ -1,0 +1,73 @@
+"""The analyze stage: the paper's figures (Fig. 1, 5, 6), the evaluation map, the learning
+animation and data/report.md, from the logs and metrics the other stages wrote."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from homing.analysis import figures
+from homing.analysis.calibration_figures import fig1_rotation, jdm_map
+from homing.analysis.report import render
+from homing.errors import HomingError
+from homing.experiment.build import calibrated_for
+from homing.experiment.config import Params
+from homing.experiment.train import EPISODES_TSV, read_tsv, trial_dir
+from homing.records import find_episode, read_episode
+
+
+def read_json(path: Path) -> dict:
+    if not path.is_file():
+        raise HomingError(f"{path}: missing; run 'dvc repro' for the stage that writes it")
+    return json.loads(path.read_text())
+
+
+def _route(logs: Path, trial: int, episode: int) -> tuple[str, np.ndarray, bool]:
+    ep = read_episode(find_episode(logs, trial, episode).path)
+    start = ep.meta.arena["start"]
+    poses = np.vstack([[start["x"], start["y"], start["yaw"]], ep.pose])
+    return f"episode {episode + 1}", poses, bool(ep.terminated[-1])
+
+
+def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
+    """Figures into ``out`` from the stages' outputs under ``data``; returns the report."""
+    train, variant = params.train, params.trained()
+    train_metrics = read_json(data / "metrics/train.json")
+    evaluate_metrics = read_json(data / "metrics/evaluate.json")
+    thresholds = read_json(data / "calibration/thresholds.json")
+    views = read_json(data / "snapshots/stored_views.json")["views"]
+    per_trial = {
+        k: read_tsv(trial_dir(data / "train", k) / EPISODES_TSV) for k in range(len(train.seeds))
+    }
+
+    out.mkdir(parents=True, exist_ok=True)
+    with np.load(data / "calibration/jdm_map.npz") as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    logs = data / "train/logs"
+    layout = read_episode(find_episode(logs, 0, 0).path).meta.arena
+    fig1_rotation(arrays, thresholds, out / "fig1_rotation.png")
+    jdm_map(arrays, thresholds, layout, views, out / "jdm_map.png")
+    shortest = train_metrics["shortest_path_steps"]
+    figures.fig5(per_trial, shortest, out / "fig5_learning.png", params.analyze.smooth)
+    figures.fig6_internals(per_trial, out / "fig6_internals.png")
+    n = train.episodes
+    picks = sorted({0, n // 2 - 1 if n > 2 else 0, n - 1})
+    figures.fig6_routes([_route(logs, 0, e) for e in picks], layout, views, out / "fig6_routes.png")
+    eval_rows = read_tsv(data / "evaluate/episodes.tsv")
+    starts = json.loads((data / "evaluate/starts.json").read_text())
+    for s in starts:  # an abduction's homing starts where the robot was put down
+        if s["displaced_to"]:
+            s["pose"] = s["displaced_to"]
+    figures.evaluation_map(eval_rows, starts, layout, views, out / "evaluation_map.png")
+
+    sigma = np.array([[r["sigma_mean"] for r in rows] for rows in per_trial.values()]).mean(axis=0)
+    k = min(9, len(sigma) - 1)
+    sigma_change = {
+        "early_change": float(abs(sigma[k] - sigma[0]) / max(sigma[k], 1e-12)),
+        "late_change": float(abs(sigma[-1] - sigma[k]) / max(sigma[k], 1e-12)),
+    }
+    meta = {"rule": variant.termination.rule, "params_hash": params_sha256}
+    used = calibrated_for(variant, thresholds)  # a subset of the stored views has its own ψ, ψ′
+    return render(train_metrics, evaluate_metrics, used, sigma_change, meta)

@@ -1,0 +1,181 @@
+# Parameters of the homing pipeline: one section per stage, plus `world`, which every stage
+# that simulates shares. Paper values name their section or equation; values the paper
+# leaves open are marked "ours" (README, "Choices where the paper is silent").
+# Lengths in metres, angles in degrees, wheel speeds in rad/s.
+
+world:
+  arena:
+    size: [1.15, 1.0]              # paper section V: 1.15 x 1 m
+    wall_height: 0.2               # ours
+    wall_thickness: 0.02           # ours
+    texture_px_per_m: 512          # ours: texture resolution
+    texture_seed: 7                # ours
+    floor: {pattern: tiles, colours: [[0.62, 0.60, 0.55], [0.35, 0.33, 0.30]], scale: 1.0}
+    walls:                         # ours: one pattern per wall, two hues each
+      south: {pattern: stripes, colours: [[0.80, 0.20, 0.15], [0.95, 0.60, 0.20]], scale: 0.8}
+      east: {pattern: checker, colours: [[0.15, 0.55, 0.25], [0.55, 0.80, 0.45]], scale: 0.7}
+      north: {pattern: waves, colours: [[0.45, 0.30, 0.20], [0.90, 0.85, 0.65]], scale: 0.9}
+      west: {pattern: blobs, colours: [[0.45, 0.20, 0.55], [0.95, 0.85, 0.25]], scale: 1.0}
+  objects:                         # paper section V, Fig. 4: a cone, a ball and a TV near home
+    cone: {x: 1.02, y: 0.80, radius: 0.035, height: 0.10, colours: [[0.95, 0.45, 0.05], [0.95, 0.95, 0.95]]}
+    ball: {x: 0.86, y: 0.90, radius: 0.03, colours: [[0.10, 0.30, 0.85], [0.60, 0.85, 0.95]]}
+    tv: {x: 0.93, y: 0.975, yaw_deg: -90, width: 0.16, depth: 0.04, height: 0.11, elevation: 0.02, picture_seed: 3}
+  light:
+    ambient: [0.45, 0.45, 0.45]
+    direction: [0.3, 0.4, -1.0]
+    colour: [0.6, 0.6, 0.6]
+  robot:                           # Khepera II (section V): 70 mm across, 30 mm tall
+    diameter: 0.070
+    height: 0.030
+    wheel_radius: 0.0075           # Webots Khepera model
+    axle: 0.052                    # Webots Khepera model
+    free_turning: true             # ours: walls slow the body's sliding, not its turning (the wheels
+                                   #   set the heading); false: friction also resists turns (docs/notebook.md)
+  camera:                          # ours: the paper gives neither size nor field of view
+    width: 160
+    height: 120
+    hfov_deg: 60.0
+    mount_height: 0.04
+    mount_forward: 0.02
+    shader: minimal_one_pass       # ours: SAPIEN's minimal shader (same frames as 'default' bar edge
+                                   #   pixels, in half its render time), drawn in one pass: the
+                                   #   same frames bit for bit, 0.5 ms less a picture (README, "Speed")
+  actions:                         # section IV-D: fixed pairs of low wheel speeds (values ours)
+    wheel_speeds:                  # [left, right] in rad/s
+      Left_Forward: [1.0, 4.0]     # turns 12.4 deg while moving 9.4 mm
+      Right_Forward: [4.0, 1.0]
+      Go_Forward: [4.0, 4.0]
+    control_period: 0.5            # ours: seconds each action is held
+    physics_timestep: 0.05         # ours: PhysX step, 10 per control period
+  home: {x: 0.85, y: 0.72, yaw_deg: 45.0}       # ours: the home point the stored views face
+  start: {x: 0.20, y: 0.25, yaw_deg: -135.0}    # ours: training start, home not in view (section V)
+  max_episode_steps: 1000          # ours: step limit that truncates an episode
+  contact_friction: 0.3            # ours (PhysX's default): robot against walls and objects; it
+                                   #   slows sliding along them (0: the robot slid along the walls
+                                   #   for whole episodes and learned worse: docs/notebook.md)
+
+snapshots:                         # section IV-B: m stored views, same distance, different angles
+  m: 7                             # ours (section V: m = 3, "normally m >= 3"); the paper's three
+  distance: 0.12                   #   are views 1, 3, 5 (paper.termination.views). ours: distance
+  angles_deg: [-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0]   # ours: around home, each facing it
+
+features:                          # section IV-C, IV-K: histograms and the RBF layer
+  bin_size: 3                      # section V-A: b = 3 -> |B| = 86 bins, n = 3 * 86 * 3 = 774
+  sigma_min: 0.001                 # ours: floor on sigma_i (eq. 19) while it is undefined
+
+calibrate:                         # ours: how psi and psi' are measured (the paper: "purely empirical")
+  grid_spacing: 0.05               # arena grid, metres
+  grid_headings: 24                # headings per grid position
+  local_radius: 0.15               # dense grid around each stored view
+  local_spacing: 0.025
+  local_heading_deg: 45.0
+  local_heading_step_deg: 7.5
+  backoff_max: 0.45                # rays backing away from each stored view
+  backoff_step: 0.01
+  turn_step_deg: 5.0               # full turn on the spot at each stored view (Fig. 1)
+  near_radius: 0.15                # a pose farther than this or near_heading_deg from every
+  near_heading_deg: 30.0           #   stored view must never terminate
+  psi_margin: 0.8                  # psi = margin * lowest statistic over the far poses
+  monotone_tolerance: 0.002        # psi': JDM-bar may dip this much and still count as rising
+  view_subsets: [[1, 3, 5], [1, 2, 3, 4, 5]]   # subsets calibrated on their own: the paper's
+                                   #   m = 3 (-30, 0, 30 deg) and m = 5 (-30..30)
+
+# ---- the learner: our configuration (the default run); `paper` below is the paper as written.
+# Values marked "ours" differ from or add to the paper; README, "Ours against the paper", says why.
+agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
+  gamma: 0.98                      # ours (paper: 1, section V-A)
+  lambda: 0.9                      # ours (paper: 0.8, section V-A)
+  alpha0: 0.003                    # eq. 14; value ours (the paper: "a low learning rate")
+  n0: 0.06                         # eq. 14; value ours: alpha halves by episode ~30 of 500
+  alpha_schedule: boyan            # eq. 14
+  policy: eps_gibbs                # eq. 15-17, normalised sum
+  temperature: 0.1                 # ours (eq. 15 has tau = 1): Q differences are ~0.1-1
+  epsilon0: 0.5                    # section V-B: "almost 50%"
+  epsilon_min: 0.05                # ours
+  epsilon_decay_fraction: 0.18     # ours: epsilon reaches epsilon_min after 90 of 500 episodes
+  epsilon_schedule: exponential    # ours
+  schedule_clock: episodes         # section V-B: schedules run "through episodes"; 'arrivals' (ours,
+                                   #   screened, not adopted) counts episodes that reached home
+  traces: accumulating             # eq. 13
+  update: textbook                 # ours: every theta(a) by its own trace (Fig. 3: only theta(a_t))
+  theta_init: 1.0                  # Fig. 3: every weight, the bias too, starts at 1 (unless pessimistic_init)
+  centring: true                   # ours: running mean subtracted, bias feature added
+  pessimistic_init: false          # Fig. 3's start (true, ours: weights and bias start at
+                                   #   0); with centring, theta_0 = 1 makes Q start at 1 + sum of the
+                                   #   centred features, higher where the view is like the stored views
+  bias_init: 0.0                   # ours (used when pessimistic_init)
+  weight_init: 0.0                 # ours (used when pessimistic_init)
+
+reward:                            # eq. 11-12, section IV-L
+  shaping: true                    # eq. 12
+  potential: true                  # ours: the differential part as potential-based shaping
+  potential_gamma: 1.0             # ours
+  delta_weight: 100.0              # ours: Phi = -100 * min_j JDM-bar
+  position_weight: 0.0             # ours: no 1/JDM position signal (it rewards loitering)
+  punishment: 0.0                  # ours (section IV-L: a "severe punishment", value not given)
+  stall_cost: -1.0                 # ours: extra cost of a step whose view did not change (a blocked
+  stall_tolerance: 0.001           #   move: every JDM-bar moved by less than this)
+  jdm_floor: 0.001                 # ours: 1/JDM uses max(JDM, this) (eq. 12's position part)
+  step_cost: -1.0                  # section IV-F
+  home_cost: 0.0                   # section IV-F: the cost is for steps "without reaching home"
+  psi_prime_scale: 1.0             # psi' = this x the calibrated psi'
+
+termination:
+  rule: min_view_mean              # ours: Fig. 3's min_j JDM-bar (paper section IV-E: min over c, j)
+  views: null                      # ours: all m = 7 stored views (a list of indices: a subset)
+
+paper:                             # the paper exactly as written (overrides of the three above)
+  agent: {gamma: 1.0, lambda: 0.8, alpha0: 0.0001, temperature: 1.0, traces: accumulating,
+          update: paper, theta_init: 1.0, centring: false, pessimistic_init: false}
+  reward: {shaping: true, potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0,
+           stall_cost: 0.0}
+  termination: {rule: min_channel_view, psi_prime_from_psi: 1.1764706,  # psi'/psi = 2/1.7 as in section V-A
+                views: [1, 3, 5]}  # m = 3 (section V): the views at -30, 0 and 30 degrees
+
+train:                             # section V: 8 trials x 500 episodes from the training start
+  config: ours                     # ours | paper
+  seeds: [0, 1, 2, 3, 4, 5, 6, 7]  # one per trial
+  episodes: 500
+  max_episode_steps: 300           # ours: step limit per training episode (about 5x the shortest path)
+  workers: 2                       # trials run in this many processes at once
+  log: {jpeg_quality: 75, phi_dtype: float16}
+
+evaluate:                          # ours: the paper reports no evaluation protocol
+  seed: 2008
+  starts: 50                       # other start poses, one per cell of a grid over the arena
+  abductions: 10                   # episodes displaced mid-way (section VI's abduction claim)
+  abduct_after: 20                 # steps from the training start before the displacement
+  max_episode_steps: 300           # about 5x the shortest path from the training start
+  success_radius: 0.15             # success: the JDM terminated AND the robot is within this
+  success_heading_deg: 30.0        #   and this of a stored-view pose (= calibrate near_*)
+  start_clearance: 0.02
+  planner_radius: 0.03             # shortest paths end within this and planner_heading_deg
+  planner_heading_deg: 15.0        #   of a stored-view pose
+  policies: [greedy, final]
+
+ablation:                          # ours, the paper, and ours with one change off (smaller budget)
+  seeds: [100, 101, 102]           # 3 trials per variant
+  episodes: 40                     # schedules as in train, in absolute episodes (epsilon 0.18 at 40)
+  max_episode_steps: 300
+  workers: 2
+  window: 10                       # episodes averaged at the start and end of each trial
+  variants:                        # each: ours with one change undone (or the paper itself)
+    ours: {}
+    paper: {preset: paper}
+    no_centring: {agent: {centring: false}}
+    zero_init: {agent: {pessimistic_init: true}}               # weights and bias start at 0
+    paper_reward: {reward: {potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0}}
+    temperature_1: {agent: {temperature: 1.0}}
+    paper_update: {agent: {update: paper}}
+    gamma_1: {agent: {gamma: 1.0}}
+    lambda_0.8: {agent: {lambda: 0.8}}
+    paper_termination: {termination: {rule: min_channel_view}}
+    m_3: {termination: {views: [1, 3, 5]}}                     # the paper's three stored views
+    m_5: {termination: {views: [1, 2, 3, 4, 5]}}               # five views, -30..30 deg
+    no_stall_cost: {reward: {stall_cost: 0.0}}
+  log: {jpeg_quality: 75, phi_dtype: float16}
+
+analyze:
+  smooth: 10                       # moving mean over this many episodes in Fig. 5
+  animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
+  animation_stride: 2              # a frame every this many steps
