@@ -13,7 +13,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.cm import ScalarMappable  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.colors import Normalize  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 
 from homing.analysis.arena_map import draw_arena  # noqa: E402
 
@@ -173,27 +177,44 @@ def ablation_bars(table: dict[str, dict], shortest: int, out: Path) -> None:
     plt.close(fig)
 
 
+START_MARKERS = {"training": "s", "random": "o", "abduction": "^"}
+
+
 def evaluation_map(
     rows: list[dict], starts: list[dict], layout: dict, views: list[dict], out: Path
 ) -> None:
     """Where each policy succeeds: every evaluation start, coloured by its success share."""
+    fig = evaluation_figure(rows, starts, layout, views)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def evaluation_figure(
+    rows: list[dict], starts: list[dict], layout: dict, views: list[dict]
+) -> Figure:
+    """The figure of ``evaluation_map``: one map per policy and one colour bar for all."""
     policies = sorted({r["policy"] for r in rows})
-    fig, axes = plt.subplots(1, len(policies), figsize=(5.6 * len(policies), 4.8), squeeze=False)
+    fig, axes = plt.subplots(
+        1,
+        len(policies),
+        figsize=(5.6 * len(policies) + 1.6, 4.8),
+        squeeze=False,
+        layout="constrained",
+    )
+    norm, cmap = Normalize(0, 1), plt.get_cmap("RdYlGn")
     for ax, policy in zip(axes[0], policies, strict=True):
         draw_arena(ax, layout, views)
         for s in starts:
             rs = [r for r in rows if r["policy"] == policy and r["start"] == s["index"]]
             rate = np.mean([r["success"] for r in rs]) if rs else np.nan
             x, y, yaw = s["pose"]
-            marker = {"training": "s", "random": "o", "abduction": "^"}[s["kind"]]
             ax.scatter(
                 [x],
                 [y],
                 c=[rate],
-                cmap="RdYlGn",
-                vmin=0,
-                vmax=1,
-                marker=marker,
+                cmap=cmap,
+                norm=norm,
+                marker=START_MARKERS[s["kind"]],
                 s=60,
                 edgecolors="k",
                 zorder=8,
@@ -205,6 +226,18 @@ def evaluation_map(
                 arrowprops={"arrowstyle": "->", "lw": 0.8},
             )
         ax.set_title(f"{policy} policy: share of trials reaching home from each start")
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    kinds = [k for k in START_MARKERS if any(s["kind"] == k for s in starts)]
+    handles = [
+        Line2D([], [], marker=START_MARKERS[k], ls="none", mfc="0.85", mec="k", ms=7, label=k)
+        for k in kinds
+    ]
+    axes[0][0].legend(
+        handles=handles, title="start", fontsize=7, title_fontsize=7, loc="lower right"
+    )
+    fig.colorbar(
+        ScalarMappable(norm=norm, cmap=cmap),
+        ax=axes[0].tolist(),
+        label="share of trials that reached home",
+        shrink=0.9,
+    )
+    return fig
