@@ -5,6 +5,9 @@ stages:
     cmd: python pipeline/snapshots.py --params params.yaml --out data/snapshots
     deps:
       - pipeline/snapshots.py
+      - homing/actions.py
+      - homing/params.py
+      - homing/experiment/config.py
       - homing/sim
     params:
       - world
@@ -18,6 +21,9 @@ stages:
       --out data/calibration
     deps:
       - pipeline/calibrate.py
+      - homing/actions.py
+      - homing/params.py
+      - homing/experiment/config.py
       - homing/experiment/calibrate.py
       - homing/analysis/calibration_figures.py
       - homing/sim
@@ -42,6 +48,8 @@ stages:
       --metrics data/metrics/train.json --plots data/plots/train.tsv
     deps:
       - pipeline/train.py
+      - homing/actions.py
+      - homing/params.py
       - homing/experiment
       - homing/sim
       - homing/vision
@@ -76,6 +84,8 @@ stages:
       --metrics data/metrics/evaluate.json
     deps:
       - pipeline/evaluate.py
+      - homing/actions.py
+      - homing/params.py
       - homing/experiment
       - homing/sim
       - homing/vision
@@ -108,6 +118,8 @@ stages:
       --figure data/ablation.png
     deps:
       - pipeline/ablation.py
+      - homing/actions.py
+      - homing/params.py
       - homing/experiment
       - homing/analysis/figures.py
       - homing/analysis/report.py
@@ -145,8 +157,11 @@ stages:
       --report data/report.md
     deps:
       - pipeline/analyze.py
+      - homing/actions.py
+      - homing/params.py
       - homing/analysis
       - homing/experiment
+      - homing/records
       - data/snapshots
       - data/calibration
       - data/train

@@ -16,6 +16,8 @@ import yaml
 
 from tests.test_setup import copy_project, dvc
 
+pytestmark = pytest.mark.slow  # a whole dvc repro, about a minute
+
 TINY = {
     "world": {"camera": {"width": 64, "height": 48}, "max_episode_steps": 30},
     "calibrate": {

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import pytest
 import yaml
 
 from tests.conftest import ROOT
@@ -44,6 +45,7 @@ def dvc(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     )
 
 
+@pytest.mark.slow
 def test_dvc_repro_produces_the_stored_views(tmp_path):
     copy_project(tmp_path)
     proc = dvc("repro", "snapshots", cwd=tmp_path)

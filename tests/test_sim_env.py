@@ -18,6 +18,7 @@ from homing.sim.snapshots import capture, stored_view_poses
 from tests.conftest import PARAMS_FILE, ROOT
 
 
+@pytest.mark.slow
 def test_gymnasium_make_builds_it_from_params_and_passes_check_env():
     env = gym.make(ENV_ID, params=PARAMS_FILE)
     check_env(env.unwrapped, skip_render_check=False)
@@ -73,6 +74,7 @@ print(h.hexdigest())
 """
 
 
+@pytest.mark.slow
 def test_same_seed_same_images_and_poses_in_fresh_processes():
     run = lambda: subprocess.run(  # noqa: E731
         [sys.executable, "-c", ROLLOUT], cwd=ROOT, capture_output=True, text=True, check=True

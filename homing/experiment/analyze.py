@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from homing.analysis import figures
+from homing.analysis.animation import learning_animation
 from homing.analysis.calibration_figures import fig1_rotation, jdm_map
 from homing.analysis.report import render
 from homing.errors import HomingError
@@ -55,6 +56,14 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
     n = train.episodes
     picks = sorted({0, n // 2 - 1 if n > 2 else 0, n - 1})
     figures.fig6_routes([_route(logs, 0, e) for e in picks], layout, views, out / "fig6_routes.png")
+    shown = [e - 1 if e > 0 else n + e for e in params.analyze.animation_episodes]
+    learning_animation(
+        [find_episode(logs, 0, e).path for e in sorted(set(shown))],
+        layout,
+        out / "learning.gif",
+        views=views,
+        max_frames=params.analyze.animation_frames,
+    )
     eval_rows = read_tsv(data / "evaluate/episodes.tsv")
     starts = json.loads((data / "evaluate/starts.json").read_text())
     for s in starts:  # an abduction's homing starts where the robot was put down

@@ -138,8 +138,9 @@ class AnalyzeParams(Strict):
     """Moving mean over this many episodes in Fig. 5."""
     animation_episodes: Annotated[list[int], Field(min_length=1)]
     """Training episodes (1-based; negative counts from the end) shown in learning.gif."""
-    animation_stride: Steps
-    """Every this many steps a frame of learning.gif."""
+    animation_frames: Steps
+    """About this many frames in learning.gif, shared by its episodes (the GIF's size grows
+    with them: the camera panel compresses poorly)."""
 
 
 def _merge(base: dict, over: dict) -> dict:
@@ -178,6 +179,11 @@ class Params(Strict):
         # Every configuration a stage may train is checked up front, with its own key path.
         for name in ("paper", *self.ablation.variants):
             self.variant(name)
+        n = self.train.episodes
+        if any(e == 0 or abs(e) > n for e in self.analyze.animation_episodes):
+            raise ValueError(
+                f"analyze.animation_episodes: each must be 1..{n} or -1..-{n} (train.episodes)"
+            )
         if self.train.config not in self.variant_names:
             raise ValueError(
                 f"train.config: unknown configuration; choose one of {self.variant_names}"

@@ -178,4 +178,4 @@ ablation:                          # ours, the paper, and ours with one change o
 analyze:
   smooth: 10                       # moving mean over this many episodes in Fig. 5
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
-  animation_stride: 2              # a frame every this many steps
+  animation_frames: 64             # about this many frames in all (~1.7 MB; docs/notebook.md)
