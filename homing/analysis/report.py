@@ -83,7 +83,7 @@ def render(train: dict, evaluate: dict, thresholds: dict, sigma: dict, meta: dic
         f"| last {w} episodes at most 2× the shortest path | {last / sp:.2f}× | {_yes(last / sp <= 2)} |",
         "",
         "Where a target is missed: what was tried, run by run, is in "
-        "[docs/experiments.md](../docs/experiments.md).",
+        "[docs/notebook.md](../docs/notebook.md#2026-12-15--the-committed-run-against-the-targets).",
         "",
         "## Thresholds (stage `calibrate`)",
         "",

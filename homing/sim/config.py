@@ -214,7 +214,7 @@ class WorldConfig(Strict):
     contact_friction: Annotated[float, Field(ge=0.0, le=2.0)] = 0.3
     """Friction between the robot and walls or objects (PhysX's default, 0.3). A turn pressed
     into a corner is then mostly pinned; 0 lets the robot slide and turn free, but learned
-    worse (docs/notebook.md, "the contact friction")."""
+    worse (docs/notebook.md, 2026-12-12, five stored views and the stall cost)."""
 
     def obstacles(self) -> list[tuple[str, float, float, float]]:
         """(name, x, y, radius) of each object's footprint."""
