@@ -1,6 +1,5 @@
 """Stage `ablation`: ours, the paper as written, and ours with one change each (params)."""
 
-import argparse
 import json
 from pathlib import Path
 
@@ -8,15 +7,12 @@ from homing.analysis.figures import ablation_bars
 from homing.analysis.report import ablation_markdown
 from homing.errors import exit_on_error
 from homing.experiment.ablation import ablation
-from homing.experiment.inputs import Inputs
+from homing.experiment.inputs import Inputs, stage_parser
 
 
 @exit_on_error
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, required=True)
-    parser.add_argument("--snapshots", type=Path, required=True)
-    parser.add_argument("--thresholds", type=Path, required=True)
+    parser = stage_parser(__doc__)
     parser.add_argument("--train-metrics", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True, help="run directories (persisted)")
     parser.add_argument("--metrics", type=Path, required=True)
@@ -24,7 +20,7 @@ def main() -> None:
     parser.add_argument("--figure", type=Path, required=True)
     args = parser.parse_args()
 
-    inputs = Inputs.load(args.params, args.snapshots, args.thresholds)
+    inputs = Inputs.from_args(args)
     shortest = json.loads(args.train_metrics.read_text())["shortest_path_steps"]
     result = ablation(inputs, args.out, shortest)
 

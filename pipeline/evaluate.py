@@ -1,27 +1,23 @@
 """Stage `evaluate`: trained learners, greedy and final policy, from many starts (no learning)."""
 
-import argparse
 import json
 from pathlib import Path
 
 from homing.errors import exit_on_error
 from homing.experiment.evaluate import evaluate
-from homing.experiment.inputs import Inputs
+from homing.experiment.inputs import Inputs, stage_parser
 from homing.experiment.train import write_tsv
 
 
 @exit_on_error
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, required=True)
-    parser.add_argument("--snapshots", type=Path, required=True)
-    parser.add_argument("--thresholds", type=Path, required=True)
+    parser = stage_parser(__doc__)
     parser.add_argument("--train", type=Path, required=True, help="the train stage's run")
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--metrics", type=Path, required=True)
     args = parser.parse_args()
 
-    inputs = Inputs.load(args.params, args.snapshots, args.thresholds)
+    inputs = Inputs.from_args(args)
     result = evaluate(inputs, args.train, args.out)
 
     args.metrics.parent.mkdir(parents=True, exist_ok=True)

@@ -1,26 +1,22 @@
 """Stage `train`: the paper's experiment (section V), trials x episodes, every step logged."""
 
-import argparse
 import json
 from pathlib import Path
 
 from homing.errors import exit_on_error
-from homing.experiment.inputs import Inputs
+from homing.experiment.inputs import Inputs, stage_parser
 from homing.experiment.train import train, write_tsv
 
 
 @exit_on_error
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", type=Path, required=True)
-    parser.add_argument("--snapshots", type=Path, required=True)
-    parser.add_argument("--thresholds", type=Path, required=True)
+    parser = stage_parser(__doc__)
     parser.add_argument("--out", type=Path, required=True, help="run directory (persisted)")
     parser.add_argument("--metrics", type=Path, required=True)
     parser.add_argument("--plots", type=Path, required=True)
     args = parser.parse_args()
 
-    inputs = Inputs.load(args.params, args.snapshots, args.thresholds)  # before any output
+    inputs = Inputs.from_args(args)  # before any output
     result = train(inputs, args.out)
 
     m = result.metrics

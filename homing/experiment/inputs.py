@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -11,6 +12,15 @@ from homing.experiment.config import LogParams, Params, Variant
 from homing.sim.config import Pose2D
 from homing.sim.snapshots import load as load_snapshots
 from homing.sim.snapshots import view_poses
+
+
+def stage_parser(description: str | None) -> argparse.ArgumentParser:
+    """The learning stages' command line: the three inputs every one of them reads."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--params", type=Path, required=True)
+    parser.add_argument("--snapshots", type=Path, required=True, help="the snapshots stage's")
+    parser.add_argument("--thresholds", type=Path, required=True, help="calibrate's thresholds")
+    return parser
 
 
 @dataclass(frozen=True)
@@ -23,6 +33,10 @@ class Inputs:
     views: list[dict]
     """The stored views' poses (stored_views.json)."""
     snapshots: Path
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace) -> Inputs:
+        return cls.load(args.params, args.snapshots, args.thresholds)
 
     @classmethod
     def load(cls, params: Path, snapshots: Path, thresholds: Path) -> Inputs:
