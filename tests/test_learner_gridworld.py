@@ -101,6 +101,7 @@ def grid_config(**kw) -> SarsaConfig:
         dict(policy="eps_greedy"),
         dict(policy="gibbs"),
         dict(traces="replacing"),
+        dict(traces="dutch", update="textbook"),
         dict(centring=True, pessimistic_init=True, bias_init=-20.0, gamma=0.98),
     ],
     ids=lambda o: ",".join(f"{k}={v}" for k, v in o.items()),
@@ -114,9 +115,10 @@ def test_learns_the_shortest_path(options):
     assert np.mean([s.steps for s in stats[-20:]]) < 1.5 * env.optimum
 
 
-def resume_config() -> SarsaConfig:
+def resume_config(**kw) -> SarsaConfig:
     # every piece of state in play: Boyan α, decaying ε, centring mean, bias, traces, RNG
     return grid_config(
+        **kw,
         alpha_schedule="boyan",
         alpha0=0.3,
         n0=0.1,
@@ -146,10 +148,11 @@ def test_save_load_continue_is_bit_identical(tmp_path):
     assert [s.alpha for s in got] == [s.alpha for s in expected[12:]]
 
 
-def test_save_load_mid_episode_continues_identically(tmp_path):
+@pytest.mark.parametrize("traces", ["accumulating", "dutch"])
+def test_save_load_mid_episode_continues_identically(tmp_path, traces):
     def run(stop_after: int | None) -> np.ndarray:
         env = GridWorld()
-        agent = SarsaLambda(resume_config(), rng=7)
+        agent = SarsaLambda(resume_config(traces=traces, update="textbook"), rng=7)
         run_episodes(agent, env, 3)
         out = agent.begin_episode(env.reset())
         for t in range(40):

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from homing.learner import SarsaConfig, SarsaLambda, sarsa_update, td_error, update_traces
+from homing.learner.updates import true_online_update
 
 
 def test_eq13_traces_decay_by_gamma_lambda_and_accumulate():
@@ -81,3 +82,41 @@ def test_truncation_bootstraps_and_traces_reset_next_episode():
     assert not stats.terminated
     agent.begin_episode(np.array([0.0, 1.0]))
     np.testing.assert_array_equal(agent.traces, 0.0)
+
+
+def test_true_online_sarsa_with_lambda_0_is_one_step_sarsa():
+    """With λ = 0 the dutch trace is x itself and the Q_old terms cancel: θ += α δ x."""
+    runs = []
+    for traces in ("dutch", "accumulating"):
+        c = SarsaConfig.paper(
+            n_features=4, lam=0.0, traces=traces, update="textbook", alpha_schedule="constant"
+        )
+        agent = SarsaLambda(c.model_copy(update={"alpha0": 0.1}), rng=0)
+        phis = np.random.default_rng(3).random((12, 4))
+        agent.begin_episode(phis[0])
+        for phi in phis[1:]:
+            agent.step(-1.0, phi, terminated=False)
+        runs.append(agent.theta.copy())
+    np.testing.assert_allclose(runs[0], runs[1], rtol=0, atol=1e-12)
+    assert not np.allclose(runs[0], SarsaConfig.paper(n_features=4).theta_init)  # it learned
+
+
+def test_true_online_update_matches_the_stacked_algorithm():
+    """One step of Algorithm 2 (van Seijen et al. 2016) on the stacked (|A|·n) vectors."""
+    rng = np.random.default_rng(0)
+    theta, z = rng.normal(size=(3, 4)), rng.normal(size=(3, 4))
+    x = rng.normal(size=4)
+    a, alpha, gamma, lam, delta, q_old = 1, 0.05, 0.9, 0.7, 0.3, -0.2
+    q = float(theta[a] @ x)
+    w, zz, xs = theta.ravel().copy(), z.ravel().copy(), np.zeros(12)
+    xs[a * 4 : (a + 1) * 4] = x
+    zz = gamma * lam * zz + (1 - alpha * gamma * lam * (z.ravel() @ xs)) * xs
+    w = w + alpha * (delta + q - q_old) * zz - alpha * (q - q_old) * xs
+    true_online_update(theta, z, a, x, delta, q, q_old, alpha, gamma, lam)
+    np.testing.assert_allclose(theta.ravel(), w, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(z.ravel(), zz, rtol=0, atol=1e-12)
+
+
+def test_dutch_traces_need_the_textbook_update():
+    with pytest.raises(ValueError, match="textbook"):
+        SarsaConfig.paper(n_features=2, traces="dutch", update="paper")

@@ -28,7 +28,7 @@ from homing.learner.centring import FeatureCentring
 from homing.learner.config import SarsaConfig
 from homing.learner.policy import action_probabilities, greedy_mask, sample_action
 from homing.learner.schedules import boyan_alpha, epsilon_at
-from homing.learner.updates import sarsa_update, td_error, update_traces
+from homing.learner.updates import sarsa_update, td_error, true_online_update, update_traces
 
 STATE_VERSION = 1
 
@@ -201,8 +201,14 @@ class SarsaLambda:
         else:
             a_next, probs, exploratory = self._choose(q_next)
             delta = td_error(reward, q_sa, float(q_next[a_next]), c.gamma, terminal=False)
-        update_traces(self.traces, a, x, c.gamma, c.lam, c.traces)
-        sarsa_update(self.theta, self.traces, a, delta, self._alpha_ep, c.update)
+        if c.traces == "dutch":
+            q_old, self._q_old = self._q_old, 0.0 if terminated else float(q_next[a_next])
+            true_online_update(
+                self.theta, self.traces, a, x, delta, q_sa, q_old, self._alpha_ep, c.gamma, c.lam
+            )
+        else:
+            update_traces(self.traces, a, x, c.gamma, c.lam, c.traces)
+            sarsa_update(self.theta, self.traces, a, delta, self._alpha_ep, c.update)
         self._x, self._action = x_next, a_next
         self._steps += 1
         self._return += reward
@@ -257,6 +263,7 @@ class SarsaLambda:
         self._exploratory = 0
         self._alpha_ep = self.alpha
         self._epsilon_ep = self.epsilon
+        self._q_old = 0.0  # true online Sarsa(λ): Q(s', a') of the step before
 
     # ---- persistence -----------------------------------------------------------------------
     _COUNTERS = (
@@ -274,13 +281,17 @@ class SarsaLambda:
         "arrivals",
     )
 
+    def _counters(self) -> tuple[str, ...]:
+        # Q_old exists only for dutch traces; other checkpoints keep their format byte for byte.
+        return (*self._COUNTERS, "_q_old") if self.config.traces == "dutch" else self._COUNTERS
+
     def state_dict(self) -> dict[str, np.ndarray]:
         """The whole learner state as arrays (``np.savez``-ready): θ, traces, centring
         statistics, episode counter and in-episode position, config and the RNG state."""
         meta = {
             "version": STATE_VERSION,
             "config": self.config.model_dump(),
-            "counters": {k: getattr(self, k) for k in self._COUNTERS},
+            "counters": {k: getattr(self, k) for k in self._counters()},
             "bit_generator": type(self.rng.bit_generator).__name__,
             "rng_state": self.rng.bit_generator.state,
         }

@@ -19,7 +19,7 @@ Prob = Annotated[float, Field(ge=0, le=1)]
 PolicyKind = Literal["eps_gibbs", "eps_greedy", "gibbs"]
 AlphaSchedule = Literal["boyan", "constant"]
 EpsilonSchedule = Literal["exponential", "linear", "constant"]
-TraceKind = Literal["accumulating", "replacing"]
+TraceKind = Literal["accumulating", "replacing", "dutch"]
 UpdateForm = Literal["paper", "textbook"]
 ScheduleClock = Literal["episodes", "arrivals"]
 
@@ -68,7 +68,9 @@ class SarsaConfig(Strict):
     ended at home so far, so a trial that has not yet found home keeps exploring and learning
     at the start values instead of cooling down by the calendar."""
     traces: TraceKind = "accumulating"
-    """'accumulating' (eq. 13) or 'replacing' (e ← φ where |φ| exceeds the decayed |e|)."""
+    """'accumulating' (eq. 13), 'replacing' (e ← φ where |φ| exceeds the decayed |e|), or
+    'dutch': true online Sarsa(λ) (van Seijen et al. 2016; not in the paper), which needs the
+    'textbook' update form."""
     update: UpdateForm = "paper"
     """'paper': Fig. 3, only θ(a_t) moves, by α δ e(a_t); 'textbook': every θ(a) by α δ e(a)."""
     theta_init: float = 1.0
@@ -89,6 +91,10 @@ class SarsaConfig(Strict):
     def _consistent(self) -> SarsaConfig:
         if self.epsilon_min > self.epsilon0:
             raise ValueError("epsilon_min: must not exceed epsilon0")
+        if self.traces == "dutch" and self.update != "textbook":
+            raise ValueError(
+                "traces: 'dutch' (true online Sarsa) moves every θ(a): set update: textbook"
+            )
         if any(i >= self.n_features for i in self.tracked_components):
             raise ValueError("tracked_components: must index the features")
         return self

@@ -14,6 +14,7 @@ def update_traces(
 
     'replacing' instead sets e(a_t)_i ← φ_i(s_t) wherever |φ_i| exceeds the decayed |e_i| — for
     one-hot features that is the usual e_i ← 1 (Singh & Sutton 1996); it is not in the paper.
+    'dutch' traces belong to true online Sarsa(λ) and are updated by ``true_online_update``.
     """
     e *= gamma * lam
     if kind == "accumulating":
@@ -49,3 +50,30 @@ def sarsa_update(
         theta += (alpha * delta) * e
     else:
         raise ValueError(f"unknown update form {form!r}")
+
+
+def true_online_update(
+    theta: np.ndarray,
+    z: np.ndarray,
+    action: int,
+    x: np.ndarray,
+    delta: float,
+    q_sa: float,
+    q_old: float,
+    alpha: float,
+    gamma: float,
+    lam: float,
+) -> None:
+    """True online Sarsa(λ) (van Seijen et al. 2016, JMLR 17(145), Algorithm 2), in place.
+
+    Not in the paper. With one network per action the feature vector of (s, a) is x in the
+    block of a and 0 elsewhere, so the dutch trace and the weight update read, per step:
+    z ← γλ z + (1 − α γ λ z(a)ᵀx) x in block a;  θ ← θ + α (δ + Q − Q_old) z − α (Q − Q_old) x
+    in block a, with Q = θ(a)ᵀx before the update and Q_old the previous step's Q(s', a').
+    Every θ(a) moves by its own trace, as the 'textbook' update form.
+    """
+    zx = float(z[action] @ x)
+    z *= gamma * lam
+    z[action] += (1.0 - alpha * gamma * lam * zx) * x
+    theta += (alpha * (delta + q_sa - q_old)) * z
+    theta[action] -= (alpha * (q_sa - q_old)) * x
