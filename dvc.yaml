@@ -63,6 +63,7 @@ stages:
       - agent
       - reward
       - termination
+      - starts
       - paper
       - train
     outs:
@@ -100,6 +101,7 @@ stages:
       - agent
       - reward
       - termination
+      - starts
       - paper
       - train
       - evaluate
@@ -136,6 +138,7 @@ stages:
       - agent
       - reward
       - termination
+      - starts
       - paper
       - ablation
       - train.episodes
@@ -172,6 +175,7 @@ stages:
       - agent
       - reward
       - termination
+      - starts
       - paper
       - train
       - analyze

@@ -1,7 +1,7 @@
 """params.yaml as one typed model: each section one type, validated once at a stage's start.
 
-``agent``, ``reward`` and ``termination`` hold *our* configuration (the default run); the
-``paper`` section holds the overrides that turn it into the paper exactly as written. A
+``agent``, ``reward``, ``termination`` and ``starts`` hold *our* configuration (the default
+run); the ``paper`` section holds the overrides that turn it into the paper exactly as written. A
 variant (``ours``, ``paper``, or an ablation's) is ours with a set of overrides applied. The
 library types (``SarsaConfig``, ``RewardConfig``, ``FeaturesConfig``, ``WorldConfig``, ...) are
 the sections themselves; the stage sections below are all ours, so every value is required.
@@ -17,6 +17,7 @@ from pydantic import Field, model_validator
 
 from homing.errors import ParamsError
 from homing.experiment.calibrate import CalibrateConfig
+from homing.experiment.starts import StartsConfig
 from homing.learner import SarsaConfig
 from homing.params import Strict, read_params, validate
 from homing.sim.config import WorldConfig
@@ -48,6 +49,7 @@ class Variant(Strict):
     agent: SarsaConfig
     reward: RewardConfig
     termination: TerminationConfig
+    starts: StartsConfig
 
     def recorded(self) -> dict[str, Any]:
         """As params.yaml spells it (the runs' fingerprints and the logs' params record)."""
@@ -55,6 +57,7 @@ class Variant(Strict):
             "agent": self.agent.recorded(),
             "reward": self.reward.model_dump(),
             "termination": self.termination.model_dump(),
+            "starts": self.starts.model_dump(),
         }
 
 
@@ -66,6 +69,7 @@ class Overrides(Strict):
     agent: dict[str, Any] = {}
     reward: dict[str, Any] = {}
     termination: dict[str, Any] = {}
+    starts: dict[str, Any] = {}
 
     def changes(self) -> dict[str, dict[str, Any]]:
         return {k: v for k, v in self.model_dump(exclude={"preset"}).items() if v}
@@ -163,6 +167,7 @@ class Params(Strict):
     agent: SarsaConfig
     reward: RewardConfig
     termination: TerminationConfig
+    starts: StartsConfig
     paper: Overrides
     train: TrainParams
     evaluate: EvaluateParams
@@ -195,7 +200,9 @@ class Params(Strict):
         return ["ours", "paper", *self.ablation.variants]
 
     def ours(self) -> Variant:
-        return Variant(agent=self.agent, reward=self.reward, termination=self.termination)
+        return Variant(
+            agent=self.agent, reward=self.reward, termination=self.termination, starts=self.starts
+        )
 
     def variant(self, name: str) -> Variant:
         """``ours``, ``paper`` (the section of that name), or an entry of ``ablation.variants``."""

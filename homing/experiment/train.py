@@ -14,7 +14,7 @@ import math
 import os
 import shutil
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -38,6 +38,8 @@ class TrialSpec(RunSpec):
 
     seed: int
     episodes: int
+    near: tuple[float, float]
+    """The termination region (calibrate's near radius, heading): no start is drawn inside."""
 
 
 @dataclass(frozen=True)
@@ -60,8 +62,15 @@ def prepare_trials(
     recorded = inputs.recorded(variant, **record)
     resumed = prepare_run_dir(out, params_hash(recorded))
     fields = inputs.run_fields(variant, out, recorded, log, budget.max_episode_steps)
+    near = inputs.thresholds["near"]
     specs = [
-        TrialSpec(trial=k, seed=seed, episodes=budget.episodes, **fields)
+        TrialSpec(
+            trial=k,
+            seed=seed,
+            episodes=budget.episodes,
+            near=(near["radius_m"], near["heading_deg"]),
+            **fields,
+        )
         for k, seed in enumerate(budget.seeds)
     ]
     return specs, resumed
@@ -165,6 +174,7 @@ def run_trial(
 ) -> list[dict]:
     """Train one trial (resuming from its checkpoint if there is one); returns its metrics rows."""
     # Imports here: worker processes import SAPIEN only after their environment is set.
+    from homing.experiment.starts import StartSampler
     from homing.experiment.task import step_record
     from homing.records import RunMeta, RunRecorder, episode_path
 
@@ -178,7 +188,8 @@ def run_trial(
         step_period=world.actions.control_period,
     )
     logs = Path(spec.out) / "logs"
-    recorder = RunRecorder(logs, run_meta, **spec.log.model_dump())
+    fixed_recorder = RunRecorder(logs, run_meta, **spec.log.model_dump())
+    starts = StartSampler(spec.variant.starts, world, views, spec.near, spec.seed)
 
     # ---- resume from the last finished episode -----------------------------------------
     tdir = trial_dir(spec.out, spec.trial)
@@ -194,7 +205,14 @@ def run_trial(
     for episode in range(start, spec.episodes):
         # Gymnasium's contract: seed once, at the first reset (the start is fixed, so a
         # resumed trial's first reset draws nothing the uninterrupted one would not).
-        obs, info = env.reset(seed=spec.seed if episode == start else None)
+        pose = starts.pose(episode, agent.arrivals)
+        if pose != starts.fixed:  # the episode's log draws its own start on the map
+            arena = {**x.arena, "start": dict(zip(("x", "y", "yaw"), pose, strict=True))}
+            recorder = RunRecorder(logs, replace(run_meta, arena=arena), **spec.log.model_dump())
+        else:
+            recorder = fixed_recorder
+        seed = spec.seed if episode == start else None
+        obs, info = env.reset(seed=seed, options={"pose": pose})
         m = info["measures"]
         out = agent.begin_episode(m.phi)
         alpha, epsilon = agent.alpha, agent.epsilon

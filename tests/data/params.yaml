@@ -124,13 +124,21 @@ termination:
   rule: min_view_mean              # ours: Fig. 3's min_j JDM-bar (paper section IV-E: min over c, j)
   views: null                      # ours: all m = 7 stored views (a list of indices: a subset)
 
-paper:                             # the paper exactly as written (overrides of the three above)
+starts:                            # where a training episode begins (section V: the training start)
+  rule: fixed                      # fixed | exploring | curriculum | mixture
+  p_fixed: 0.5                     # ours, mixture: probability of the training start
+  radius0: 0.25                    # ours, curriculum: first starts within this of home (m)
+  growth: 0.01                     # ours, curriculum: metres more per episode that got home
+  clearance: 0.02                  # ours: room between the robot and any wall or object
+
+paper:                             # the paper exactly as written (overrides of the four above)
   agent: {gamma: 1.0, lambda: 0.8, alpha0: 0.0001, temperature: 1.0, traces: accumulating,
           update: paper, theta_init: 1.0, centring: false, pessimistic_init: false}
   reward: {shaping: true, potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0,
            stall_cost: 0.0}
   termination: {rule: min_channel_view, psi_prime_from_psi: 1.1764706,  # psi'/psi = 2/1.7 as in section V-A
                 views: [1, 3, 5]}  # m = 3 (section V): the views at -30, 0 and 30 degrees
+  starts: {rule: fixed}            # section V: every episode from the training start
 
 train:                             # section V: 8 trials x 500 episodes from the training start
   config: ours                     # ours | paper
