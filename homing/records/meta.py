@@ -130,11 +130,47 @@ class EpisodeMeta:
 
 
 def decode_meta(path: Path, records: Mapping[str, Mapping[str, str]]) -> EpisodeMeta:
-    """Build EpisodeMeta from ``{record name: data}``; missing run record → RecordError."""
+    """Build EpisodeMeta from ``{record name: data}``; a missing, damaged or newer record
+    raises one RecordError."""
     run = records.get(META_RUN)
     if run is None:
         raise RecordError(f"{path}: MCAP file without a '{META_RUN}' record; not a homing log")
-    arena = records.get(META_ARENA, {}).get("layout")
+    version = run.get("schema_version")
+    if version != SCHEMA_VERSION:
+        raise RecordError(
+            f"{path}: log schema version {version!r}, but this homing reads version "
+            f"{SCHEMA_VERSION!r} (the log was written by homing {run.get('version', 'unknown')}); "
+            "replay it with that version, or re-run the stage that wrote it"
+        )
+    try:
+        return _decode(path, run, records)
+    except (KeyError, ValueError, TypeError, AttributeError) as err:
+        # The file's CRCs passed (or recovery skipped them): the writer's record is not ours.
+        field_name = err.args[0] if isinstance(err, KeyError) else type(err).__name__
+        raise RecordError(
+            f"{path}: its '{META_RUN}' metadata is malformed ({field_name}); re-run the stage "
+            "that wrote it"
+        ) from None
+
+
+def _decode(
+    path: Path, run: Mapping[str, str], records: Mapping[str, Mapping[str, str]]
+) -> EpisodeMeta:
+    params_text = run.get("params", "{}")
+    stored_hash = run.get("params_sha256", "")
+    if stored_hash and hashlib.sha256(params_text.encode()).hexdigest() != stored_hash:
+        raise RecordError(
+            f"{path}: its params do not match their recorded sha256 (damaged metadata); "
+            "re-run the stage that wrote it"
+        )
+    params = json.loads(params_text)
+    actions = tuple(json.loads(run.get("actions", json.dumps(ACTIONS))))
+    arena_text = records.get(META_ARENA, {}).get("layout")
+    arena = json.loads(arena_text) if arena_text else None
+    if not isinstance(params, dict) or not all(isinstance(a, str) for a in actions):
+        raise ValueError("params or actions")
+    if arena is not None and not isinstance(arena, dict):
+        raise ValueError("arena")
     ep = records.get(META_EPISODE)
 
     def opt(key: str, conv: Any) -> Any:
@@ -148,11 +184,11 @@ def decode_meta(path: Path, records: Mapping[str, Mapping[str, str]]) -> Episode
         episode=int(run["episode"]),
         seed=int(run["seed"]),
         version=run.get("version", "unknown"),
-        params=json.loads(run.get("params", "{}")),
-        params_sha256=run.get("params_sha256", ""),
-        actions=tuple(json.loads(run.get("actions", json.dumps(ACTIONS)))),
+        params=params,
+        params_sha256=stored_hash,
+        actions=actions,
         step_period=float(run.get("step_period", 1.0)),
-        arena=json.loads(arena) if arena else None,
+        arena=arena,
         complete=complete,
         steps=opt("steps", int),
         episode_return=opt("return", float),

@@ -8,21 +8,28 @@ so a seeking reader would decompress the same bytes). That one code path also se
 from __future__ import annotations
 
 import re
+import struct
+import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import BinaryIO
 
 import cv2
 import numpy as np
+import zstandard
 from foxglove_schemas_protobuf.CompressedImage_pb2 import CompressedImage
-from mcap.exceptions import McapError
+from google.protobuf.message import DecodeError
+from mcap.data_stream import ReadDataStream
+from mcap.exceptions import EndOfFile, InvalidMagic, McapError, RecordLengthLimitExceeded
+from mcap.opcode import Opcode
 from mcap.reader import make_reader
-from mcap.records import Channel, Message, Metadata
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, DataEnd, Footer, Message, Metadata, Schema
+from mcap.stream_reader import CRCValidationError, StreamReader
 
 from homing.records.errors import RecordError
 from homing.records.meta import EpisodeMeta, decode_meta
-from homing.records.schema import PHI_DTYPES, REWARD_PARTS, TOPIC_IMAGE, TOPIC_STEP, Step
+from homing.records.schema import META_RUN, PHI_DTYPES, REWARD_PARTS, TOPIC_IMAGE, TOPIC_STEP, Step
 
 MAGIC = b"\x89MCAP0\r\n"
 _EPISODE_RE = re.compile(r"^episode_(\d+)\.mcap(\.part)?$")
@@ -82,6 +89,63 @@ class EpisodeRef:
 
 # -- opening and scanning ----------------------------------------------------------------
 
+_FIX_DAMAGED = (
+    "use --recover (recover=True) to read the steps before the damage, "
+    "or re-run the stage that wrote it"
+)
+_FIX_TORN = "use --recover (recover=True) to read its complete chunks"
+_EXPECTED_SCHEMA = {TOPIC_STEP: "homing.Step", TOPIC_IMAGE: "foxglove.CompressedImage"}
+
+# What a parser raises on bytes that are not what the format says: the mcap reader's own
+# errors, short reads, bad lengths and UTF-8, zstd frames, protobuf payloads, and lengths
+# so large that their buffer cannot be had.
+_PARSE_ERRORS = (
+    McapError,
+    EOFError,
+    ValueError,
+    struct.error,
+    zstandard.ZstdError,
+    DecodeError,
+    KeyError,
+    IndexError,
+    OverflowError,
+    MemoryError,
+)
+
+
+class _Damage(Exception):
+    """A record of the file cannot be trusted: ``what`` says which, ``offset`` where."""
+
+    def __init__(self, what: str, offset: int) -> None:
+        super().__init__(what)
+        self.what, self.offset = what, offset
+
+
+def _what(err: BaseException) -> str:
+    """The parser's failure in the file's terms (never the parser's own message)."""
+    if isinstance(err, CRCValidationError):
+        if isinstance(err.record, DataEnd):
+            return "its data section fails its checksum"
+        return "a chunk fails its checksum"
+    if isinstance(err, zstandard.ZstdError):
+        return "a compressed chunk cannot be decompressed"
+    if isinstance(err, (RecordLengthLimitExceeded, MemoryError, OverflowError)):
+        return "a record claims more bytes than the file has"
+    if isinstance(err, (EOFError, EndOfFile)):
+        return "a record runs past the end of the file"
+    if isinstance(err, InvalidMagic):
+        return "bad magic bytes after the footer"
+    if isinstance(err, DecodeError):
+        return "a step message cannot be decoded"
+    return "a record cannot be parsed"
+
+
+def _damaged(path: Path, damage: _Damage, size: int) -> RecordError:
+    return RecordError(
+        f"{path}: damaged MCAP file ({damage.what}, at byte {damage.offset} of {size}); "
+        + _FIX_DAMAGED
+    )
+
 
 def check_file(path: Path, recover: bool = False) -> None:
     """Raise one clear RecordError for a missing, non-MCAP or torn file."""
@@ -93,91 +157,226 @@ def check_file(path: Path, recover: bool = False) -> None:
     with open(path, "rb") as f:
         head = f.read(len(MAGIC))
         if head != MAGIC:
-            raise RecordError(f"{path}: not an MCAP file (bad magic bytes)")
+            raise RecordError(
+                f"{path}: not an MCAP file (bad magic bytes); if it is an episode log, its "
+                "start is damaged: re-run the stage that wrote it"
+            )
         f.seek(max(0, size - len(MAGIC)))
         tail = f.read(len(MAGIC))
     if tail != MAGIC and not recover:
         raise RecordError(
-            f"{path}: torn MCAP file (no footer; the writer was probably killed); "
-            "use --recover / recover=True to read its complete chunks"
+            f"{path}: torn MCAP file (no footer: the writer was killed, or the file was cut "
+            f"short); {_FIX_TORN}"
         )
 
 
-def _scan(
-    path: Path, topics: set[str], recover: bool
-) -> tuple[dict[str, dict[str, str]], dict[str, list[Message]], bool]:
-    """One linear pass: metadata records, messages by topic, and whether it was torn."""
-    meta: dict[str, dict[str, str]] = {}
+@dataclass
+class _Scan:
+    """What one linear pass found."""
+
+    meta: dict[str, dict[str, str]] = field(default_factory=dict)
+    messages: dict[str, list[Message]] = field(default_factory=dict)
+    damage: _Damage | None = None
+    """The first record that could not be trusted (only with recover=True; else raised)."""
+    footer: Footer | None = None
+
+
+def _scan(path: Path, topics: set[str], recover: bool) -> _Scan:
+    """One linear pass over every record, with every CRC the file has checked.
+
+    Without ``recover`` any damage raises one RecordError; with it, the pass stops at the
+    first record it cannot trust and keeps what came before (a chunk is kept whole or not
+    at all: its CRC covers all its messages).
+    """
+    size = path.stat().st_size
+    out = _Scan(messages={t: [] for t in topics})
+    schemas: dict[int, str] = {}
     channels: dict[int, str] = {}
-    messages: dict[str, list[Message]] = {t: [] for t in topics}
-    torn = False
+    in_summary = False  # past DataEnd: repeated schemas and channels, checked by the CRC
     with open(path, "rb") as f:
+        # No record can be longer than the file: a damaged length fails here, not in malloc.
+        reader = StreamReader(f, validate_crcs=True, record_size_limit=size)
         try:
-            for rec in StreamReader(f, record_size_limit=1 << 30).records:
-                if isinstance(rec, Message):
-                    topic = channels.get(rec.channel_id)
-                    if topic in messages:
-                        messages[topic].append(rec)
-                elif isinstance(rec, Channel):
-                    channels[rec.id] = rec.topic
-                elif isinstance(rec, Metadata):
-                    meta[rec.name] = rec.metadata
-        except (McapError, EOFError, ValueError, MemoryError) as err:
+            try:
+                for rec in reader.records:
+                    if isinstance(rec, Message):
+                        topic = channels.get(rec.channel_id)
+                        if topic is None:
+                            raise _Damage("a message on a channel never defined", f.tell())
+                        if topic in out.messages:
+                            out.messages[topic].append(rec)
+                    elif isinstance(rec, Schema) and not in_summary:
+                        schemas[rec.id] = rec.name
+                    elif isinstance(rec, Channel) and not in_summary:
+                        _check_channel(path, rec, schemas, f.tell())
+                        channels[rec.id] = rec.topic
+                    elif isinstance(rec, Metadata):
+                        out.meta[rec.name] = rec.metadata
+                    elif isinstance(rec, DataEnd):
+                        in_summary = True
+                    elif isinstance(rec, Footer):
+                        out.footer = rec
+            except _PARSE_ERRORS as err:
+                raise _Damage(_what(err), f.tell()) from None
+            if out.footer is not None:
+                _check_summary_crc(f, out.footer, size)
+        except _Damage as damage:
             if not recover:
-                raise RecordError(f"{path}: corrupt MCAP file ({err}); try --recover") from None
-            torn = True
-    return meta, messages, torn
+                raise _damaged(path, damage, size) from None
+            out.damage = damage
+    return out
+
+
+def _check_channel(path: Path, ch: Channel, schemas: dict[int, str], offset: int) -> None:
+    """A topic we read must carry the message type we decode (else it is not our log)."""
+    want = _EXPECTED_SCHEMA.get(ch.topic)
+    if want is None:
+        return
+    got = schemas.get(ch.schema_id)
+    if got is None:
+        raise _Damage("a channel names a schema never defined", offset)
+    if got != want or ch.message_encoding != "protobuf":
+        raise RecordError(
+            f"{path}: topic {ch.topic} carries {got!r} ({ch.message_encoding}) messages, "
+            f"not {want!r} (protobuf): not an episode log this homing can read; re-run the "
+            "stage that wrote it"
+        )
+
+
+def _check_summary_crc(f: BinaryIO, footer: Footer, size: int) -> None:
+    """The footer's CRC over the summary section (the mcap reader does not check it)."""
+    if not footer.summary_start or not footer.summary_crc:
+        return
+    # The CRC runs from the summary's start through the footer, up to its own 4 bytes.
+    end = size - len(MAGIC) - 4
+    if not 0 < footer.summary_start < end:
+        raise _Damage("the footer points outside the file", size - len(MAGIC))
+    f.seek(footer.summary_start)
+    if zlib.crc32(f.read(end - footer.summary_start)) != footer.summary_crc:
+        raise _Damage("its summary section fails its checksum", footer.summary_start)
 
 
 def read_meta(path: str | Path, recover: bool = False) -> EpisodeMeta:
-    """The metadata of one episode, from the summary section (fast: no chunk is read)."""
+    """The metadata of one episode, from the summary section (fast: no chunk is read).
+
+    Checks the summary's CRC, not the data section's: ``read_episode`` checks everything.
+    """
     path = Path(path)
     check_file(path, recover)
     if recover:
-        records, _, _ = _scan(path, set(), recover=True)
-        return decode_meta(path, records)
+        return _decode_scanned(path, _scan(path, set(), recover=True))
+    size = path.stat().st_size
     try:
         with open(path, "rb") as f:
-            records = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
-    except McapError as err:
-        raise RecordError(f"{path}: corrupt MCAP summary ({err}); try --recover") from None
+            try:
+                _check_summary_crc(f, _footer(f, size), size)
+                f.seek(0)
+                records = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+            except _PARSE_ERRORS as err:
+                raise _Damage(_what(err), f.tell()) from None
+    except _Damage as damage:
+        raise _damaged(path, damage, size) from None
     return decode_meta(path, records)
+
+
+def _decode_scanned(path: Path, scan: _Scan) -> EpisodeMeta:
+    if scan.damage is not None and META_RUN not in scan.meta:
+        raise RecordError(
+            f"{path}: damaged MCAP file ({scan.damage.what}, at byte {scan.damage.offset}) "
+            "before its run metadata: nothing to recover; re-run the stage that wrote it"
+        )
+    return decode_meta(path, scan.meta)
+
+
+def _footer(f: BinaryIO, size: int) -> Footer:
+    """The footer record just before the closing magic."""
+    f.seek(size - len(MAGIC) - _FOOTER_LEN)
+    stream = ReadDataStream(f)
+    if stream.read1() != Opcode.FOOTER or stream.read8() != _FOOTER_LEN - 9:
+        raise _Damage("no footer record before the closing magic", size - len(MAGIC))
+    return Footer.read(stream)
+
+
+_FOOTER_LEN = 1 + 8 + 8 + 8 + 4
+"""Footer record: opcode, length, summary_start, summary_offset_start, summary_crc."""
 
 
 def read_episode(
     path: str | Path, *, images: bool = False, jpeg: bool = False, recover: bool = False
 ) -> Episode:
-    """Read one episode file into columns; JPEGs are decoded only with ``images=True``."""
+    """Read one episode file into columns; JPEGs are decoded only with ``images=True``.
+
+    Any damage raises one RecordError that names the file; with ``recover=True`` the steps
+    before the first damaged (or missing) chunk are returned, with ``recovered`` set.
+    """
     path = Path(path)
     check_file(path, recover)
     want_img = images or jpeg
     topics = {TOPIC_STEP, TOPIC_IMAGE} if want_img else {TOPIC_STEP}
-    records, messages, torn = _scan(path, topics, recover)
-    meta = decode_meta(path, records)
-
-    ep = _columns(meta, [Step.FromString(m.data) for m in messages[TOPIC_STEP]])
-    ep.recovered = torn
+    scan = _scan(path, topics, recover)
+    meta = _decode_scanned(path, scan)
+    try:
+        steps = [Step.FromString(m.data) for m in scan.messages[TOPIC_STEP]]
+        frames_by_seq = {
+            m.sequence: CompressedImage.FromString(m.data).data
+            for m in scan.messages.get(TOPIC_IMAGE, [])
+        }
+    except DecodeError:
+        # Chunks passed their CRCs, so these bytes are as written: not our message type.
+        raise RecordError(
+            f"{path}: a message does not decode as its schema says; re-run the stage that wrote it"
+        ) from None
+    ep = _columns(meta, steps)
+    # Recovered: damage was met, or (a torn file) the pass never reached a footer.
+    ep.recovered = scan.damage is not None or scan.footer is None
     if want_img:
-        by_seq = {m.sequence: m.data for m in messages[TOPIC_IMAGE]}
-        frames = [CompressedImage.FromString(by_seq[s]).data for s in ep.step if s in by_seq]
+        frames = [frames_by_seq[s] for s in ep.step if s in frames_by_seq]
         if frames and len(frames) != len(ep):
             raise RecordError(f"{path}: {len(ep) - len(frames)} steps have no camera image")
         ep.jpeg = frames if jpeg and frames else None
         if images:
-            ep.images = np.stack([decode_jpeg(b) for b in frames]) if frames else None
+            ep.images = np.stack([decode_jpeg(b, path) for b in frames]) if frames else None
     return ep
 
 
-def decode_jpeg(data: bytes) -> np.ndarray:
+def decode_jpeg(data: bytes, path: Path | None = None) -> np.ndarray:
     """JPEG bytes → RGB uint8 (H, W, 3)."""
     bgr = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
     if bgr is None:
-        raise RecordError("a camera image is not a valid JPEG")
+        where = f"{path}: " if path is not None else ""
+        raise RecordError(f"{where}a camera image is not a valid JPEG")
     return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+
+
+def _check_steps(meta: EpisodeMeta, steps: list) -> None:
+    """Steps that passed every CRC can still be other than this reader expects."""
+
+    def bad(what: str) -> RecordError:
+        return RecordError(f"{meta.path}: {what}; re-run the stage that wrote it")
+
+    if len({s.step for s in steps}) != len(steps):
+        raise bad("a step is recorded twice")
+    shapes = {(len(s.jdm), len(s.jdm_mean), len(s.q), len(s.phi), s.phi_dtype) for s in steps}
+    if len(shapes) > 1:
+        raise bad(
+            f"steps of different shapes (jdm, jdm_mean, q, φ bytes, φ dtype): {sorted(shapes)[:2]}"
+        )
+    if not shapes:
+        return
+    n_jdm, m, n_q, n_phi, code = shapes.pop()
+    if n_jdm != 3 * m:
+        raise bad(f"{n_jdm} JDM values for {m} stored views (expected {3 * m})")
+    if n_q != len(meta.actions):
+        raise bad(f"{n_q} Q values for {len(meta.actions)} actions")
+    if code not in PHI_DTYPES or n_phi % np.dtype(PHI_DTYPES[code]).itemsize:
+        raise bad(f"φ stored as unknown dtype {code} or in {n_phi} bytes")
+    if any(not 0 <= s.action < len(meta.actions) for s in steps):
+        raise bad(f"an action index is outside the {len(meta.actions)} actions")
 
 
 def _columns(meta: EpisodeMeta, steps: list) -> Episode:
     steps.sort(key=lambda s: s.step)  # already in order; cheap insurance for odd writers
+    _check_steps(meta, steps)
     t = len(steps)
 
     def col(name: str, dtype: type) -> np.ndarray:
@@ -188,10 +387,7 @@ def _columns(meta: EpisodeMeta, steps: list) -> Episode:
 
     if t:
         m = len(steps[0].jdm_mean)
-        dtypes = {s.phi_dtype for s in steps}
-        if len(dtypes) != 1:
-            raise RecordError(f"{meta.path}: φ stored with mixed dtypes {sorted(dtypes)}")
-        phi_dt = np.dtype(PHI_DTYPES[dtypes.pop()]).newbyteorder("<")
+        phi_dt = np.dtype(PHI_DTYPES[steps[0].phi_dtype]).newbyteorder("<")
         raw = b"".join(s.phi for s in steps)
         phi = np.frombuffer(raw, dtype=phi_dt).reshape(t, -1).astype(np.float32)
         jdm, jdm_mean, q = mat("jdm").reshape(t, m, 3), mat("jdm_mean"), mat("q")

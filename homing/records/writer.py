@@ -175,7 +175,14 @@ class EpisodeWriter:
     # -- set-up --------------------------------------------------------------------------
 
     def _start(self, chunk_size: int) -> None:
-        w = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        # Chunk and summary CRCs are on by default; the data section's CRC also covers the
+        # metadata records outside chunks, so the reader can tell any changed byte.
+        w = Writer(
+            self._file,
+            chunk_size=chunk_size,
+            compression=CompressionType.ZSTD,
+            enable_data_crcs=True,
+        )
         w.start(profile="", library=f"homing.records/{project_version()}")
         run = self.meta.run_record(self.trial, self.episode)
         run.update(jpeg_quality=str(self.jpeg_quality), phi_dtype=self._phi_np.name)
