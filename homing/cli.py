@@ -3,7 +3,8 @@
 To add a subcommand, write ``add_parser(sub)`` in its package (it calls
 ``sub.add_parser(name, ...)`` and ``set_defaults(func=run)`` with ``run(args) -> int``)
 and list the module in ``SUBCOMMANDS``. Subcommand modules are imported when the parser
-is built, so keep their heavy imports (sapien, rerun) inside ``run``.
+is built, so keep their heavy imports (sapien) inside ``run``; ``replay`` imports rerun
+for its parser, to offer Rerun's own script options.
 """
 
 from __future__ import annotations

@@ -27,6 +27,10 @@ class SimError(HomingError):
     """The simulator cannot start or was asked for something impossible."""
 
 
+class ServeError(HomingError):
+    """A viewer cannot be served or reached: a port taken, an address not of this machine."""
+
+
 def exit_on_error(main: F) -> F:
     """Run a command-line entry point; a HomingError becomes one line on stderr and exit 2."""
 

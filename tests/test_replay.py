@@ -4,10 +4,16 @@ from __future__ import annotations
 
 import os
 import shutil
+import socket
 import subprocess
 import sys
+import time
+import urllib.request
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
+import psutil
 import pytest
 
 from homing.records import RunMeta, RunRecorder, read_episode, synthetic
@@ -16,6 +22,7 @@ from homing.records.replay import replay
 _BIN = Path(sys.executable).parent
 RERUN = str(_BIN / "rerun") if (_BIN / "rerun").exists() else shutil.which("rerun")
 HOMING = str(_BIN / "homing") if (_BIN / "homing").exists() else None
+HOMING_CMD = [HOMING] if HOMING else [sys.executable, "-m", "homing.cli"]
 
 pytestmark = pytest.mark.skipif(RERUN is None, reason="the rerun CLI is not installed")
 
@@ -83,24 +90,120 @@ def test_rerun_importer_decodes_our_mcap(run_root: Path, tmp_path: Path) -> None
     assert "InstancePoses3D:translations" in printed  # foxglove.PoseInFrame
 
 
-def test_serve_keeps_a_grpc_server_up_and_prints_the_link_that_opens_it(run_root):
-    import socket
-    import time
+# Ports for the serving tests: far from Rerun's defaults (9876, 9090), so a viewer a developer
+# runs on this machine is not in the way; the tests bind only to 127.0.0.1.
+GRPC, WEB = 19476, 19490
 
+
+def listening(pid: int) -> set[tuple[str, int]]:
+    """(address, port) of every listening TCP socket of a process and its children."""
+    proc = psutil.Process(pid)
+    return {
+        (c.laddr.ip, c.laddr.port)
+        for p in (proc, *proc.children(recursive=True))
+        for c in p.net_connections("inet")
+        if c.status == psutil.CONN_LISTEN
+    }
+
+
+@contextmanager
+def serving(run_root: Path, *args: str) -> Iterator[tuple[subprocess.Popen, str]]:
+    """``homing replay --serve`` until it prints its link; stopped (and its server) after."""
     proc = subprocess.Popen(
-        [HOMING, "replay", str(run_root), "--episode", "1", "--serve", "--web-port", "9197"],
+        [*HOMING_CMD, "replay", str(run_root), "--episode", "1", "--serve", *args],
         stderr=subprocess.PIPE,
         text=True,
     )
     try:
         lines = [proc.stderr.readline() for _ in range(2)]
-        link = next(line for line in lines if "web viewer: open" in line)
-        assert "http://localhost:9197/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A" in link
-        port = int(link.split("%3A")[-1].split("%2F")[0])
-        time.sleep(1.0)  # the recording is sent and the process sleeps: the server must live on
-        with socket.create_connection(("127.0.0.1", port), timeout=5):
+        link = next((ln for ln in lines if "web viewer: open" in ln), None)
+        assert link is not None, lines + [proc.stderr.read()]
+        yield proc, link
+    finally:
+        children = psutil.Process(proc.pid).children(recursive=True) if proc.poll() is None else []
+        proc.terminate()
+        proc.wait(timeout=20)
+        _, alive = psutil.wait_procs(children, timeout=20)
+        assert not alive, f"the server outlived homing replay: {alive}"
+
+
+def test_serve_listens_on_loopback_only_and_serves_the_viewer(run_root: Path) -> None:
+    with serving(run_root, "--grpc-port", str(GRPC), "--web-port", str(WEB)) as (proc, link):
+        assert (
+            f"http://127.0.0.1:{WEB}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{GRPC}%2Fproxy" in link
+        )
+        sockets = listening(proc.pid)
+        assert {port for _, port in sockets} == {GRPC, WEB}
+        assert {ip for ip, _ in sockets} == {"127.0.0.1"}, sockets
+        page = urllib.request.urlopen(f"http://127.0.0.1:{WEB}/", timeout=10).read()
+        assert b"Rerun" in page
+        # The recording was sent and the process waits: both servers live on.
+        time.sleep(1.0)
+        with socket.create_connection(("127.0.0.1", GRPC), timeout=5):
             pass
         assert proc.poll() is None
-    finally:
-        proc.terminate()
-        proc.wait(timeout=10)
+    for port in (GRPC, WEB):  # the server child stopped with homing replay
+        with socket.socket() as s:
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            s.bind(("127.0.0.1", port))
+
+
+@pytest.mark.parametrize("taken, option", [(GRPC + 1, "--grpc-port"), (WEB + 1, "--web-port")])
+def test_a_taken_port_is_one_line_naming_it_and_the_option(
+    run_root: Path, taken: int, option: str
+) -> None:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", taken))
+        s.listen()
+        proc = subprocess.run(
+            [*HOMING_CMD, "replay", str(run_root), "--serve"]
+            + ["--grpc-port", str(GRPC + 1), "--web-port", str(WEB + 1)],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert f"port {taken} on 127.0.0.1 is already in use" in lines[0]
+    assert f"choose another with {option} PORT" in lines[0]
+
+
+def test_a_second_serve_on_the_same_ports_is_refused_plainly(run_root: Path) -> None:
+    ports = ["--grpc-port", str(GRPC + 2), "--web-port", str(WEB + 2)]
+    with serving(run_root, *ports) as (first, _):
+        second = subprocess.run(
+            [*HOMING_CMD, "replay", str(run_root), "--serve", *ports],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert first.poll() is None  # the first one is untouched
+    assert second.returncode == 2 and "Traceback" not in second.stderr
+    (line,) = second.stderr.strip().splitlines()
+    assert f"port {GRPC + 2} on 127.0.0.1 is already in use" in line and "--grpc-port" in line
+
+
+def test_serve_waits_out_a_port_taken_after_the_check(run_root: Path) -> None:
+    """The race: free when checked, taken when the server starts. Still one line."""
+    from homing.errors import ServeError
+    from homing.records.serve import ViewerServer
+
+    server = ViewerServer("127.0.0.1", GRPC + 3, WEB + 3)
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        s.bind(("127.0.0.1", WEB + 3))
+        s.listen()
+        # check_port would see it; skip the checks to make the server meet it at start.
+        with pytest.raises(ServeError, match=f"port {WEB + 3} on 127.0.0.1 is already in use"):
+            server.launch()
+    server.stop()
+
+
+def test_bind_help_says_what_another_address_exposes() -> None:
+    proc = subprocess.run(
+        [*HOMING_CMD, "replay", "--help"], capture_output=True, text=True, timeout=60
+    )
+    text = " ".join(proc.stdout.split())
+    assert "--bind ADDRESS" in text and "default 127.0.0.1" in text
+    assert "exposes the episode's images and data to anyone who can reach that address" in text

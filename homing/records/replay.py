@@ -8,12 +8,14 @@ robot: per step); ``jdm/{mean,min,psi,psi_prime}``; ``reward``; ``q``; ``action`
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
-from collections.abc import Mapping
+import tempfile
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
-from urllib.parse import quote
 
 import numpy as np
 import pyarrow as pa
@@ -252,32 +254,57 @@ def send_episode(rec: rr.RecordingStream, ep: Episode) -> None:
 
 def episode_recording(ep: Episode) -> rr.RecordingStream:
     """A fresh recording (not yet bound to a sink) for one episode."""
-    m = ep.meta
-    return rr.RecordingStream(APP_ID, recording_id=f"trial_{m.trial:02d}_episode_{m.episode:04d}")
+    return rr.RecordingStream(APP_ID, recording_id=recording_id(ep))
 
 
-def replay(
-    ep: Episode, *, save: str | Path | None = None, serve: bool = False, web_port: int | None = None
-) -> tuple[rr.RecordingStream, str | None]:
-    """Send ``ep`` to a viewer: an .rrd file (``save``), a local web viewer (``serve``),
-    or else a spawned native viewer. Returns the recording (flushed; with ``serve`` its gRPC
-    server lives as long as it does) and, with ``serve``, the link that opens it."""
-    rec = episode_recording(ep)
-    bp = blueprint(len(ep.meta.actions))
-    link = None
-    if save is not None:
-        rec.save(str(save), default_blueprint=bp)
-    elif serve:
-        uri = rec.serve_grpc(default_blueprint=bp)
-        rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=uri)
-        # The viewer's root page shows a welcome screen; ?url= makes it open this recording.
-        link = f"http://localhost:{web_port or 9090}/?url={quote(uri, safe='')}"
-    else:
-        # Prefer the rerun next to this interpreter (a venv's bin/ is often not on PATH).
-        local = Path(sys.executable).with_name("rerun")
-        exe = str(local) if local.exists() else shutil.which("rerun")
-        rr.spawn(recording=rec, default_blueprint=bp, executable_path=exe)
+def recording_id(ep: Episode) -> str:
+    return f"trial_{ep.meta.trial:02d}_episode_{ep.meta.episode:04d}"
+
+
+def send(rec: rr.RecordingStream, ep: Episode) -> None:
+    """The arena and every column of ``ep``, flushed to the recording's sink."""
     log_arena(rec, ep.meta.arena)
     send_episode(rec, ep)
     rec.flush()
-    return rec, link
+
+
+@contextmanager
+def atomic_rrd(out: str | Path) -> Iterator[Path]:
+    """A temporary name beside ``out`` to save to; renamed over ``out`` only on success.
+
+    A failed or interrupted save leaves an existing ``out`` as it was and no stray file.
+    """
+    out = Path(out)
+    fd, name = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".part")
+    os.close(fd)
+    tmp = Path(name)
+    umask = os.umask(0o022)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would carry over to OUT.rrd
+    try:
+        yield tmp
+        os.replace(tmp, out)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def rerun_executable() -> str | None:
+    """The rerun next to this interpreter (a venv's bin/ is often not on PATH), else PATH's."""
+    local = Path(sys.executable).with_name("rerun")
+    return str(local) if local.exists() else shutil.which("rerun")
+
+
+def replay(ep: Episode, *, save: str | Path | None = None) -> rr.RecordingStream:
+    """Send ``ep`` to an .rrd file (``save``, written atomically) or else to a spawned
+    native viewer. Returns the recording, flushed (and, with ``save``, closed)."""
+    rec = episode_recording(ep)
+    bp = blueprint(len(ep.meta.actions))
+    if save is None:
+        rr.spawn(recording=rec, default_blueprint=bp, executable_path=rerun_executable())
+        send(rec, ep)
+        return rec
+    with atomic_rrd(save) as tmp:
+        rec.save(str(tmp), default_blueprint=bp)
+        send(rec, ep)
+        rec.disconnect()  # closes the file (footer written) before it is renamed
+    return rec
