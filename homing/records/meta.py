@@ -10,6 +10,7 @@ import hashlib
 import importlib.metadata
 import json
 import math
+import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,7 +19,14 @@ from typing import Any
 import numpy as np
 
 from homing.records.errors import RecordError
-from homing.records.schema import ACTIONS, META_ARENA, META_EPISODE, META_RUN, SCHEMA_VERSION
+from homing.records.schema import (
+    ACTIONS,
+    META_ARENA,
+    META_EPISODE,
+    META_RUN,
+    READABLE_VERSIONS,
+    SCHEMA_VERSION,
+)
 
 
 def _plain(obj: Any) -> Any:
@@ -54,6 +62,36 @@ def canonical_json(obj: Any) -> str:
 def params_hash(params: Mapping[str, Any]) -> str:
     """sha256 hex digest of the canonical JSON of ``params``."""
     return hashlib.sha256(canonical_json(params).encode()).hexdigest()
+
+
+SEAL = "crc32"
+"""Key of a metadata record's own CRC: metadata records sit outside the CRC'd chunks, and a
+reader recovering a damaged file stops before the data section's CRC can speak for them."""
+
+
+def _record_crc(record: Mapping[str, str]) -> str:
+    body = {k: v for k, v in record.items() if k != SEAL}
+    return f"{zlib.crc32(canonical_json(body).encode()):08x}"
+
+
+def seal(record: Mapping[str, str]) -> dict[str, str]:
+    """``record`` with its CRC added (what the writer stores)."""
+    return {**record, SEAL: _record_crc(record)}
+
+
+def seal_holds(record: Mapping[str, str], required: bool) -> bool:
+    """False when a record's bytes changed since it was sealed, or (``required``: a log of
+    schema version 2 on) when it has no seal."""
+    if SEAL not in record:
+        return not required
+    return record[SEAL] == _record_crc(record)
+
+
+def seal_required(name: str, record: Mapping[str, str], run: Mapping[str, str] | None) -> bool:
+    """Whether a record must be sealed: all but those of schema version 1 logs."""
+    if name == META_RUN:
+        return record.get("schema_version") != "1"
+    return run is None or run.get("schema_version") != "1"
 
 
 def project_version() -> str:
@@ -134,13 +172,17 @@ def decode_meta(path: Path, records: Mapping[str, Mapping[str, str]]) -> Episode
     raises one RecordError."""
     run = records.get(META_RUN)
     if run is None:
-        raise RecordError(f"{path}: MCAP file without a '{META_RUN}' record; not a homing log")
-    version = run.get("schema_version")
-    if version != SCHEMA_VERSION:
         raise RecordError(
-            f"{path}: log schema version {version!r}, but this homing reads version "
-            f"{SCHEMA_VERSION!r} (the log was written by homing {run.get('version', 'unknown')}); "
-            "replay it with that version, or re-run the stage that wrote it"
+            f"{path}: MCAP file without a '{META_RUN}' record: not a homing episode log "
+            "(if it is one, its metadata is damaged: re-run the stage that wrote it)"
+        )
+    version = run.get("schema_version")
+    if version not in READABLE_VERSIONS:
+        raise RecordError(
+            f"{path}: log schema version {version!r}, but this homing reads versions "
+            f"{', '.join(READABLE_VERSIONS)} (the log was written by homing "
+            f"{run.get('version', 'unknown')}); replay it with that version, or re-run the "
+            "stage that wrote it"
         )
     try:
         return _decode(path, run, records)
@@ -195,5 +237,5 @@ def _decode(
         terminated=opt("terminated", lambda s: s == "true"),
         truncated=opt("truncated", lambda s: s == "true"),
         reason=reason,
-        raw={k: dict(v) for k, v in records.items()},
+        raw={k: {f: v for f, v in r.items() if f != SEAL} for k, r in records.items()},
     )

@@ -28,7 +28,7 @@ from mcap.records import Channel, DataEnd, Footer, Message, Metadata, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader
 
 from homing.records.errors import RecordError
-from homing.records.meta import EpisodeMeta, decode_meta
+from homing.records.meta import EpisodeMeta, decode_meta, seal_holds, seal_required
 from homing.records.schema import META_RUN, PHI_DTYPES, REWARD_PARTS, TOPIC_IMAGE, TOPIC_STEP, Step
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -211,6 +211,11 @@ def _scan(path: Path, topics: set[str], recover: bool) -> _Scan:
                         _check_channel(path, rec, schemas, f.tell())
                         channels[rec.id] = rec.topic
                     elif isinstance(rec, Metadata):
+                        required = seal_required(rec.name, rec.metadata, out.meta.get(META_RUN))
+                        if rec.name.startswith("homing.") and not seal_holds(
+                            rec.metadata, required
+                        ):
+                            raise _Damage(f"its {rec.name!r} metadata fails its checksum", f.tell())
                         out.meta[rec.name] = rec.metadata
                     elif isinstance(rec, DataEnd):
                         in_summary = True
@@ -257,10 +262,9 @@ def _check_summary_crc(f: BinaryIO, footer: Footer, size: int) -> None:
 
 
 def read_meta(path: str | Path, recover: bool = False) -> EpisodeMeta:
-    """The metadata of one episode, from the summary section (fast: no chunk is read).
-
-    Checks the summary's CRC, not the data section's: ``read_episode`` checks everything.
-    """
+    """The metadata of one episode, from the summary section (fast: no chunk is
+    decompressed). Checks the data section's and the summary's CRCs, so a damaged file is
+    refused here as ``read_episode`` refuses it."""
     path = Path(path)
     check_file(path, recover)
     if recover:
@@ -269,7 +273,9 @@ def read_meta(path: str | Path, recover: bool = False) -> EpisodeMeta:
     try:
         with open(path, "rb") as f:
             try:
-                _check_summary_crc(f, _footer(f, size), size)
+                footer = _footer(f, size)
+                _check_summary_crc(f, footer, size)
+                _check_data_crc(f, footer)
                 f.seek(0)
                 records = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
             except _PARSE_ERRORS as err:
@@ -277,6 +283,28 @@ def read_meta(path: str | Path, recover: bool = False) -> EpisodeMeta:
     except _Damage as damage:
         raise _damaged(path, damage, size) from None
     return decode_meta(path, records)
+
+
+def _check_data_crc(f: BinaryIO, footer: Footer) -> None:
+    """The DataEnd record's CRC over everything before it (the data section, magic included)."""
+    if not footer.summary_start:
+        return
+    start = footer.summary_start - _DATA_END_LEN  # DataEnd is the data section's last record
+    if start < len(MAGIC):
+        raise _Damage("the footer points outside the file", footer.summary_start)
+    f.seek(start)
+    stream = ReadDataStream(f)
+    if stream.read1() != Opcode.DATA_END or stream.read8() != _DATA_END_LEN - 9:
+        raise _Damage("no data end record where the footer says", start)
+    expected = DataEnd.read(stream).data_section_crc
+    if not expected:
+        return  # written without a data CRC (before the writer recorded one)
+    f.seek(0)
+    crc = 0
+    for block in iter(lambda: f.read(min(1 << 20, start - f.tell())), b""):
+        crc = zlib.crc32(block, crc)
+    if crc != expected:
+        raise _Damage("its data section fails its checksum", start)
 
 
 def _decode_scanned(path: Path, scan: _Scan) -> EpisodeMeta:
@@ -297,6 +325,8 @@ def _footer(f: BinaryIO, size: int) -> Footer:
     return Footer.read(stream)
 
 
+_DATA_END_LEN = 1 + 8 + 4
+"""DataEnd record: opcode, length, data_section_crc."""
 _FOOTER_LEN = 1 + 8 + 8 + 8 + 4
 """Footer record: opcode, length, summary_start, summary_offset_start, summary_crc."""
 

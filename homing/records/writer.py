@@ -23,7 +23,7 @@ from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import register_schema
 
 from homing.records.errors import RecordError
-from homing.records.meta import RunMeta, canonical_json, check_arena, project_version
+from homing.records.meta import RunMeta, canonical_json, check_arena, project_version, seal
 from homing.records.schema import (
     FRAME_CAMERA,
     FRAME_WORLD,
@@ -187,9 +187,9 @@ class EpisodeWriter:
         run = self.meta.run_record(self.trial, self.episode)
         run.update(jpeg_quality=str(self.jpeg_quality), phi_dtype=self._phi_np.name)
         # Metadata goes straight to the file (not into a chunk), so even a torn file has it.
-        w.add_metadata(META_RUN, run)
+        w.add_metadata(META_RUN, seal(run))
         if self.meta.arena is not None:
-            w.add_metadata(META_ARENA, {"layout": canonical_json(self.meta.arena)})
+            w.add_metadata(META_ARENA, seal({"layout": canonical_json(self.meta.arena)}))
         # Channel metadata carries trial/episode onto every message; sequence carries step.
         ids = {"trial": str(self.trial), "episode": str(self.episode)}
         self._ch_image = w.register_channel(
@@ -309,7 +309,7 @@ class EpisodeWriter:
             }
             if reason:
                 summary["reason"] = reason.replace("\n", " ")[:500]
-            self._w.add_metadata(META_EPISODE, summary)
+            self._w.add_metadata(META_EPISODE, seal(summary))
             self._w.finish()
             self._file.flush()
             if self._fsync:
