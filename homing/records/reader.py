@@ -356,9 +356,11 @@ def read_episode(
         raise RecordError(
             f"{path}: a message does not decode as its schema says; re-run the stage that wrote it"
         ) from None
+    recovered = scan.damage is not None or scan.footer is None  # damage met, or torn
+    if recovered:
+        steps = _unbroken(steps)
     ep = _columns(meta, steps)
-    # Recovered: damage was met, or (a torn file) the pass never reached a footer.
-    ep.recovered = scan.damage is not None or scan.footer is None
+    ep.recovered = recovered
     if want_img:
         frames = [frames_by_seq[s] for s in ep.step if s in frames_by_seq]
         if frames and len(frames) != len(ep):
@@ -376,6 +378,17 @@ def decode_jpeg(data: bytes, path: Path | None = None) -> np.ndarray:
         where = f"{path}: " if path is not None else ""
         raise RecordError(f"{where}a camera image is not a valid JPEG")
     return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+
+
+def _unbroken(steps: list) -> list:
+    """The steps up to the first one missing. Chunks out of order each pass their CRC, and a
+    tear can then take a middle chunk: what follows the gap is not "the steps before the
+    damage"."""
+    steps = sorted(steps, key=lambda s: s.step)
+    for i, s in enumerate(steps):
+        if s.step != steps[0].step + i:
+            return steps[:i]
+    return steps
 
 
 def _check_steps(meta: EpisodeMeta, steps: list) -> None:
