@@ -255,8 +255,8 @@ def test_replay_of_a_damaged_log_is_one_line_and_exit_2(
     assert COUNTS["cli"] - before == 150
 
 
-# The issue's own three damages, through the installed command: exit code 2 and one stderr line
-# (Rerun's native logging, which writes to fd 2, included).
+# Flipped bytes, a cut, a zeroed block and reordered chunks through the installed command: exit
+# code 2 and one stderr line (Rerun's native logging, which writes to fd 2, included).
 @pytest.mark.parametrize("kind", ["flip", "truncate", "zero", "swap_chunks"])
 def test_command_line_exit_2_and_one_stderr_line(log: Log, existing_rrd: Path, kind: str) -> None:
     rng = np.random.default_rng(list(dmg.KINDS).index(kind))
