@@ -148,6 +148,60 @@ def test_serve_listens_on_loopback_only_and_serves_the_viewer(run_root: Path) ->
             s.bind(("127.0.0.1", port))
 
 
+@pytest.mark.slow
+def test_a_viewer_connecting_to_the_served_recording_gets_the_episode(
+    run_root: Path, tmp_path: Path
+) -> None:
+    """A second rerun, connected to the served gRPC address, saves what a viewer would see."""
+    from homing.records.serve import rerun_binary
+
+    got = tmp_path / "served.rrd"
+    with serving(run_root, "--grpc-port", str(GRPC + 4), "--web-port", str(WEB + 4)):
+        url = f"rerun+http://127.0.0.1:{GRPC + 4}/proxy"
+        client = subprocess.Popen(
+            [str(rerun_binary()), url, "--bind", "127.0.0.1", "--port", str(GRPC + 5)]
+            + ["--save", str(got)],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        try:
+            printed = ""
+            for _ in range(100):  # the stream arrives within seconds; poll, bounded
+                time.sleep(0.2)
+                if got.exists() and got.stat().st_size:
+                    printed = entities(got)
+                    if "30 rows" in printed and "/features/phi" in printed:
+                        break
+        finally:
+            client.terminate()
+            client.wait(timeout=20)
+    for line in ("/camera/image", "/map/world/robot", "/features/phi - data columns: [BarChart"):
+        assert line in printed, line
+
+
+@pytest.mark.slow
+def test_sigterm_as_the_server_starts_still_stops_it(run_root: Path) -> None:
+    """No window between starting the server child and handling SIGTERM."""
+    proc = subprocess.Popen(
+        [*HOMING_CMD, "replay", str(run_root), "--serve"]
+        + ["--grpc-port", str(GRPC + 6), "--web-port", str(WEB + 6)],
+        stderr=subprocess.DEVNULL,
+    )
+    parent = psutil.Process(proc.pid)
+    try:
+        for _ in range(300):  # until the server child exists (bounded)
+            children = parent.children(recursive=True)
+            if children:
+                break
+            time.sleep(0.02)
+        assert children, "the server never started"
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
+    _, alive = psutil.wait_procs(children, timeout=20)
+    assert not alive, f"the server outlived homing replay: {alive}"
+
+
 @pytest.mark.parametrize("taken, option", [(GRPC + 1, "--grpc-port"), (WEB + 1, "--web-port")])
 def test_a_taken_port_is_one_line_naming_it_and_the_option(
     run_root: Path, taken: int, option: str
@@ -169,6 +223,7 @@ def test_a_taken_port_is_one_line_naming_it_and_the_option(
     assert f"choose another with {option} PORT" in lines[0]
 
 
+@pytest.mark.slow
 def test_a_second_serve_on_the_same_ports_is_refused_plainly(run_root: Path) -> None:
     ports = ["--grpc-port", str(GRPC + 2), "--web-port", str(WEB + 2)]
     with serving(run_root, *ports) as (first, _):

@@ -210,23 +210,25 @@ def run(args: argparse.Namespace) -> int:
         )
 
     if args.serve:
-        with ViewerServer(args.bind, args.grpc_port, args.web_port) as server:
+        code = None
+        # Signals first: a SIGTERM between the server's start and the wait must stop it too.
+        with _stop_on_signals(), ViewerServer(args.bind, args.grpc_port, args.web_port) as server:
             sink.serve, sink.connect, sink.url = False, True, server.grpc_url
             rec = setup()
-            say()
-            replay.send(rec, ep)
-            rr.script_teardown(sink)
-            where = "this machine only" if args.bind == LOOPBACK else f"{args.bind}: exposed"
-            print(
-                f"web viewer: open {server.link} (listening on {where}; Ctrl-C to stop)",
-                file=sys.stderr,
-            )
-            code = None
-            with _stop_on_signals():
+            try:
+                say()
+                replay.send(rec, ep)
+                rr.script_teardown(sink)
+                where = "this machine only" if args.bind == LOOPBACK else f"{args.bind}: exposed"
+                print(
+                    f"web viewer: open {server.link} (listening on {where}; Ctrl-C to stop)",
+                    file=sys.stderr,
+                )
                 code = server.wait()
-            rec.disconnect()  # before the server goes: no reconnecting client left behind
-            if code is not None and code not in (0, -signal.SIGINT, -signal.SIGTERM):
-                raise ServeError(f"the rerun server stopped with exit code {code}")
+            finally:
+                rec.disconnect()  # before the server goes: no reconnecting client left behind
+        if code is not None and code not in (0, -signal.SIGINT, -signal.SIGTERM):
+            raise ServeError(f"the rerun server stopped with exit code {code}")
         return 0
     if args.save is not None:
         with replay.atomic_rrd(args.save) as tmp:

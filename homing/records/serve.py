@@ -183,8 +183,15 @@ class ViewerServer:
             name = "*" if ipaddress.ip_address(self.host).is_unspecified else _url_host(self.host)
             cmd += ["--cors-allow-origin", f"http://{name}:{self.web_port}"]
         env = {**os.environ, "RUST_LOG": os.environ.get("RUST_LOG", "warn")}
+        # Its own session: a Ctrl-C in the terminal reaches only this process, which then
+        # disconnects its recording before stopping the server (else both log errors).
         self._proc = subprocess.Popen(
-            cmd, stdin=subprocess.DEVNULL, stdout=self._log, stderr=self._log, env=env
+            cmd,
+            stdin=subprocess.DEVNULL,
+            stdout=self._log,
+            stderr=self._log,
+            env=env,
+            start_new_session=True,
         )
         deadline = time.monotonic() + START_TIMEOUT
         while not all(_listening(self.host, port) for port, _ in self._ports()):
