@@ -202,6 +202,39 @@ def test_sigterm_as_the_server_starts_still_stops_it(run_root: Path) -> None:
     assert not alive, f"the server outlived homing replay: {alive}"
 
 
+@pytest.mark.slow
+@pytest.mark.skipif(shutil.which("Xvfb") is None, reason="needs Xvfb for a native viewer")
+def test_the_native_viewer_listens_on_loopback_only(run_root: Path) -> None:
+    """Where there is a display, homing replay starts a native viewer on 127.0.0.1."""
+    port = GRPC + 7
+    xvfb = subprocess.Popen(["Xvfb", ":93", "-nolisten", "tcp", "-screen", "0", "800x600x24"])
+    viewers: list[psutil.Process] = []
+    try:
+        env = {**os.environ, "DISPLAY": ":93", "WAYLAND_DISPLAY": ""}
+        proc = subprocess.run(
+            [*HOMING_CMD, "replay", str(run_root), "--grpc-port", str(port)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            env=env,
+        )
+        assert proc.returncode == 0, proc.stderr
+        viewers = [
+            p
+            for p in psutil.process_iter(["name", "cmdline"])
+            if p.info["name"] == "rerun" and str(port) in (p.info["cmdline"] or [])
+        ]
+        assert len(viewers) == 1, viewers
+        sockets = listening(viewers[0].pid)
+        assert sockets == {("127.0.0.1", port)}, sockets
+    finally:
+        for v in viewers:
+            v.terminate()
+        psutil.wait_procs(viewers, timeout=20)
+        xvfb.terminate()
+        xvfb.wait(timeout=20)
+
+
 @pytest.mark.parametrize("taken, option", [(GRPC + 1, "--grpc-port"), (WEB + 1, "--web-port")])
 def test_a_taken_port_is_one_line_naming_it_and_the_option(
     run_root: Path, taken: int, option: str

@@ -5,9 +5,10 @@ The viewer options are Rerun's own script options (``rr.script_add_args``: ``--s
 ``rr.script_setup`` and closed by ``rr.script_teardown``, with two changes:
 
 * ``--save`` writes to a temporary name and renames it over OUT.rrd only when complete.
-* ``--serve`` listens on 127.0.0.1 unless ``--bind`` says otherwise: Rerun's Python serving
-  listens on every interface and takes no address, so the ``rerun`` binary serves instead
-  (see ``homing.records.serve``) and the episode reaches it through ``--connect``.
+* ``--serve`` and the native viewer listen on 127.0.0.1 unless ``--bind`` says otherwise:
+  Rerun's Python serving and ``rr.spawn`` listen on every interface and take no address, so
+  the ``rerun`` binary serves instead (see ``homing.records.serve``) and the episode reaches
+  it through ``--connect``.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from homing.records.serve import (
     check_port,
     check_reachable,
     parse_address,
+    spawn_viewer,
 )
 
 _TRIAL_DIR = "trial_"
@@ -82,7 +84,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="serve a web viewer and the recording on this machine (127.0.0.1 unless --bind); "
         "prints the link to open",
     )
-    serving = p.add_argument_group("--serve")
+    serving = p.add_argument_group("where the viewer listens (--serve, or a native viewer)")
     serving.add_argument(
         "--bind",
         type=_address,
@@ -99,7 +101,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--grpc-port",
         type=_port,
         default=GRPC_PORT,
-        help=f"port of the gRPC server the web viewer reads from (default {GRPC_PORT})",
+        help=f"port of the viewer's gRPC server, which the web viewer reads from "
+        f"(default {GRPC_PORT})",
     )
     p.set_defaults(func=run)
 
@@ -240,18 +243,16 @@ def run(args: argparse.Namespace) -> int:
             rec.disconnect()  # closes the file (footer written) before it is renamed
         print(f"wrote {args.save}", file=sys.stderr)
         return 0
-    spawn = not (args.connect or args.stdout or args.headless)
-    sink.headless = sink.headless or spawn  # spawned below, with the rerun beside this Python
+    if not (args.connect or args.stdout or args.headless):
+        # A native viewer of our own on --bind (rr.spawn's listens on 0.0.0.0), then connect.
+        sink.connect, sink.url = True, spawn_viewer(args.bind, args.grpc_port)
     rec = setup()
     say()
-    if spawn:
-        rr.spawn(recording=rec, default_blueprint=bp, executable_path=replay.rerun_executable())
     try:
         replay.send(rec, ep)
     except RuntimeError as err:  # the viewer went away mid-send
-        raise ServeError(
-            f"the Rerun viewer stopped taking data: {str(err).splitlines()[0]}"
-        ) from None
+        first = str(err).splitlines()[0]
+        raise ServeError(f"the Rerun viewer stopped taking data: {first}") from None
     rr.script_teardown(sink)
     return 0
 

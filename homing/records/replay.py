@@ -9,8 +9,6 @@ robot: per step); ``jdm/{mean,min,psi,psi_prime}``; ``reward``; ``q``; ``action`
 from __future__ import annotations
 
 import os
-import shutil
-import sys
 import tempfile
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -288,19 +286,16 @@ def atomic_rrd(out: str | Path) -> Iterator[Path]:
         tmp.unlink(missing_ok=True)
 
 
-def rerun_executable() -> str | None:
-    """The rerun next to this interpreter (a venv's bin/ is often not on PATH), else PATH's."""
-    local = Path(sys.executable).with_name("rerun")
-    return str(local) if local.exists() else shutil.which("rerun")
-
-
 def replay(ep: Episode, *, save: str | Path | None = None) -> rr.RecordingStream:
-    """Send ``ep`` to an .rrd file (``save``, written atomically) or else to a spawned
-    native viewer. Returns the recording, flushed (and, with ``save``, closed)."""
+    """Send ``ep`` to an .rrd file (``save``, written atomically) or else to a native
+    viewer on 127.0.0.1 (started if none is there). Returns the recording, flushed (and,
+    with ``save``, closed)."""
     rec = episode_recording(ep)
     bp = blueprint(len(ep.meta.actions))
     if save is None:
-        rr.spawn(recording=rec, default_blueprint=bp, executable_path=rerun_executable())
+        from homing.records.serve import spawn_viewer
+
+        rec.connect_grpc(spawn_viewer(), default_blueprint=bp)
         send(rec, ep)
         return rec
     with atomic_rrd(save) as tmp:

@@ -1,11 +1,13 @@
-"""A local web viewer for one recording, listening on loopback unless told otherwise.
+"""Rerun viewers for one recording, listening on loopback unless told otherwise.
 
 Rerun 0.41's Python ``serve_grpc`` and ``serve_web_viewer`` listen on every interface
-(0.0.0.0) and take no address, so anyone who can reach the machine could read the episode.
-The ``rerun`` binary shipped in the rerun-sdk wheel takes ``--bind``: ``ViewerServer`` runs
-``rerun --serve-web --bind ADDRESS`` as a child process (its gRPC proxy buffers what the
-SDK sends for viewers that connect later) and stops it on exit. The episode is sent to the
-proxy by Rerun's own ``--connect --url`` path (``rr.script_setup``).
+(0.0.0.0) and take no address, and so does the native viewer ``rr.spawn`` starts (its
+gRPC port, measured under Xvfb), so anyone who can reach the machine could read the
+episode. The ``rerun`` binary shipped in the rerun-sdk wheel takes ``--bind``:
+``ViewerServer`` runs ``rerun --serve-web --bind ADDRESS`` as a child process (its gRPC
+proxy buffers what the SDK sends for viewers that connect later) and stops it on exit;
+``spawn_viewer`` starts a native viewer the same way and leaves it to the user. The episode
+reaches either by Rerun's own ``--connect --url`` path (``rr.script_setup``).
 """
 
 from __future__ import annotations
@@ -128,6 +130,41 @@ def check_reachable(url: str) -> None:
         ) from None
 
 
+def spawn_viewer(host: str = LOOPBACK, port: int = GRPC_PORT) -> str:
+    """A native viewer listening on ``host:port`` (one already there is reused, as
+    ``rr.spawn`` does); returns its gRPC URL. The viewer outlives this process."""
+    url = f"rerun+http://{_url_host(_local(host))}:{port}/proxy"
+    if _listening(host, port):
+        return url
+    check_port(host, port, "--grpc-port")
+    with tempfile.TemporaryFile() as log:
+        proc = subprocess.Popen(
+            [str(rerun_binary()), "--bind", host, "--port", str(port), "--expect-data-soon"],
+            stdin=subprocess.DEVNULL,
+            stdout=log,
+            stderr=log,
+            start_new_session=True,  # the user's window: not closed with this process
+        )
+        deadline = time.monotonic() + START_TIMEOUT
+        while not _listening(host, port):
+            if proc.poll() is not None:
+                log.seek(0)
+                raise ServeError(
+                    f"the Rerun viewer exited at start: {_last_line(log.read())}; "
+                    "use --save OUT.rrd or --serve instead"
+                )
+            if time.monotonic() > deadline:
+                proc.terminate()
+                raise ServeError(f"the Rerun viewer did not listen on {host}:{port} in time")
+            time.sleep(0.05)
+    return url
+
+
+def _last_line(output: bytes) -> str:
+    lines = [_ANSI.sub("", ln).strip() for ln in output.decode(errors="replace").splitlines()]
+    return next((ln for ln in reversed(lines) if ln), "no output")[-200:]
+
+
 class ViewerServer:
     """``rerun --serve-web`` on ``host`` as a child process, for the life of a ``with`` block.
 
@@ -212,12 +249,8 @@ class ViewerServer:
         for port, option in self._ports():
             check_port(self.host, port, option)  # raises for a port now taken
         self._log.seek(0)
-        lines = [
-            _ANSI.sub("", ln).strip()
-            for ln in self._log.read().decode(errors="replace").splitlines()
-        ]
-        last = next((ln for ln in reversed(lines) if ln), "no output")
-        raise ServeError(f"the rerun server exited at start (code {code}): {last[-200:]}")
+        last = _last_line(self._log.read())
+        raise ServeError(f"the rerun server exited at start (code {code}): {last}")
 
     def wait(self) -> int:
         """Block until the server exits (Ctrl-C or SIGTERM end the wait); its exit code."""
