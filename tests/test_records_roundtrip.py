@@ -15,7 +15,6 @@ from homing.records import (
     REWARD_PARTS,
     EpisodeWriter,
     RecordError,
-    Reward,
     RunMeta,
     RunRecorder,
     episode_path,
@@ -26,6 +25,7 @@ from homing.records import (
     synthetic,
     trials,
 )
+from homing.vision.reward import RewardParts
 
 PARAMS = {"train": {"alpha0": 0.05, "lambda": 0.8, "episodes": 500}, "seed": 7}
 META = RunMeta(params=PARAMS, seed=7, arena=synthetic.ARENA_LAYOUT)
@@ -114,7 +114,7 @@ def test_keyword_steps_and_reward_objects(tmp_path: Path) -> None:
     with EpisodeWriter(path, RunMeta(params={}, seed=0), trial=0, episode=0) as w:
         common = dict(phi=np.ones(6), jdm=np.ones((2, 3)), q=np.zeros(3), epsilon=0.1, alpha=0.2)
         w.write_step(step=0, action=2, reward=Parts(), exploratory=True, pose=(1, 2, 3), **common)
-        w.write_step(step=1, action=0, reward=Reward(-1, 0, 0, -5, -6), exploratory=False,
+        w.write_step(step=1, action=0, reward=RewardParts(-1, 0, 0, -5, -6), exploratory=False,
                      pose=(1, 2, 3.5), terminated=True, **common)  # fmt: skip
     ep = read_episode(path)
     assert ep.action_names == ["Go_Forward", "Left_Forward"]

@@ -18,7 +18,6 @@ from homing.records.reader import (
 from homing.records.schema import ACTIONS, REWARD_PARTS
 from homing.records.writer import (
     EpisodeWriter,
-    Reward,
     RunRecorder,
     StepRecord,
     episode_path,
@@ -32,7 +31,6 @@ __all__ = [
     "EpisodeRef",
     "EpisodeWriter",
     "RecordError",
-    "Reward",
     "RunMeta",
     "RunRecorder",
     "StepRecord",

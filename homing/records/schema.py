@@ -9,14 +9,16 @@ from __future__ import annotations
 
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 
+from homing.actions import ACTIONS as _ACTIONS
+
 SCHEMA_VERSION = "2"
 """Bumped when a change to the layout needs the reader to branch. Version 2: every homing
 metadata record carries its own CRC (``crc32``), and a record without one is damage."""
 READABLE_VERSIONS = ("1", "2")
 """Versions this reader reads (1: metadata without CRCs)."""
 
-ACTIONS = ("Left_Forward", "Right_Forward", "Go_Forward")
-"""Default action names, in action-index order (paper section IV-D)."""
+ACTIONS = _ACTIONS
+"""Default action names, in action-index order (homing.actions, section IV-D)."""
 
 REWARD_PARTS = ("cost", "delta_jdm", "position", "punishment", "total")
 """The parts of the reward (paper eq. 12 plus the wandering punishment); ``total`` is r."""

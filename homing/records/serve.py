@@ -220,8 +220,9 @@ class ViewerServer:
             name = "*" if ipaddress.ip_address(self.host).is_unspecified else _url_host(self.host)
             cmd += ["--cors-allow-origin", f"http://{name}:{self.web_port}"]
         env = {**os.environ, "RUST_LOG": os.environ.get("RUST_LOG", "warn")}
-        # Its own session: a Ctrl-C in the terminal reaches only this process, which then
-        # disconnects its recording before stopping the server (else both log errors).
+        # Its own process group (start_new_session): a Ctrl-C in the terminal reaches only
+        # this process, which then disconnects its recording before stopping the server
+        # (else both log errors).
         self._proc = subprocess.Popen(
             cmd,
             stdin=subprocess.DEVNULL,

@@ -11,7 +11,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from homing.records.writer import Reward, StepRecord
+from homing.records.writer import StepRecord
+from homing.vision.reward import RewardParts
 
 ARENA_LAYOUT = {
     "arena": {"size": [1.15, 1.0]},
@@ -122,7 +123,7 @@ def steps(
             image=img,
             phi=rbf_phi(hist, stored),
             action=a,
-            reward=Reward(
+            reward=RewardParts(
                 cost=-1.0, delta_jdm=delta, position=0.0, punishment=0.0, total=-1.0 + delta
             ),
             jdm=j,

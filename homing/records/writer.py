@@ -37,6 +37,7 @@ from homing.records.schema import (
     TOPIC_STEP,
     Step,
 )
+from homing.vision.reward import RewardParts
 
 JPEG_QUALITY = 75
 """Default JPEG quality; chosen from benchmarks/bench_records.py (see docs/records.md)."""
@@ -44,17 +45,6 @@ PHI_DTYPE = "float16"
 """Default storage dtype of φ; chosen from the benchmark (see docs/records.md)."""
 CHUNK_SIZE = 128 * 1024
 """Uncompressed bytes per zstd chunk: a SIGKILL loses at most this much (~30 steps)."""
-
-
-@dataclass(frozen=True, slots=True)
-class Reward:
-    """The reward r and its parts (paper eq. 12; punishment: section IV-J)."""
-
-    cost: float
-    delta_jdm: float
-    position: float
-    punishment: float
-    total: float
 
 
 @dataclass(slots=True)
@@ -65,8 +55,8 @@ class StepRecord:
     phi: np.ndarray
     """Feature vector φ (n,), any float dtype; stored as the writer's ``phi_dtype``."""
     action: int
-    reward: Reward | Mapping[str, float] | Any
-    """The parts cost, delta_jdm, position, punishment, total (as a Reward, dict or object)."""
+    reward: RewardParts | Mapping[str, float] | Any
+    """The parts cost, delta_jdm, position, punishment, total (a RewardParts, dict or object)."""
     jdm: np.ndarray
     """JDM per stored view and channel, (m, 3)."""
     q: np.ndarray
@@ -84,13 +74,13 @@ class StepRecord:
     """Mean JDM per stored view (m,); computed from ``jdm`` when None (eq. 10)."""
 
 
-def _reward(r: Any) -> Reward:
-    """A Reward from a Reward, a mapping, or anything with the part attributes."""
-    if isinstance(r, Reward):
+def _reward(r: Any) -> RewardParts:
+    """The reward's parts from a RewardParts, a mapping, or anything with the part attributes."""
+    if isinstance(r, RewardParts):
         return r
     if isinstance(r, Mapping):
-        return Reward(**{p: float(r[p]) for p in REWARD_PARTS})
-    return Reward(**{p: float(getattr(r, p)) for p in REWARD_PARTS})
+        return RewardParts(**{p: float(r[p]) for p in REWARD_PARTS})
+    return RewardParts(**{p: float(getattr(r, p)) for p in REWARD_PARTS})
 
 
 def episode_path(root: str | Path, trial: int, episode: int) -> Path:
