@@ -38,6 +38,7 @@ from homing.records import (
 )
 from homing.records import damage as dmg
 from homing.records.writer import StepRecord
+from homing.vision import histograms, jdm_to_views, rbf_features
 
 FIXES = ("--recover", "re-run the stage that wrote it")
 COUNTS: Counter[str] = Counter()
@@ -285,24 +286,24 @@ def test_command_line_exit_2_and_one_stderr_line(log: Log, existing_rrd: Path, k
 
 @pytest.fixture(scope="module")
 def rendered_log(env, tmp_path_factory: pytest.TempPathFactory) -> Log:
-    """Frames rendered in the arena along a short path; φ and JDM from synthetic's helpers."""
+    """Frames rendered in the arena along a short path; φ and JDM from homing.vision."""
     env.reset(seed=0)
     cfg = env.cfg
     start = cfg.start
-    stored = synthetic.histograms(
-        np.stack([env.place(start.x, start.y, start.yaw + d) for d in (-0.3, 0.0, 0.3)])
+    stored = np.stack(
+        [histograms(env.place(start.x, start.y, start.yaw + d), 3) for d in (-0.3, 0.0, 0.3)]
     )
     steps = []
     for t in range(40):
         yaw = start.yaw + 0.05 * t
         img = env.place(start.x, start.y, yaw)
-        hist = synthetic.histograms(img)
-        jdm = synthetic.jdm(hist, stored)
+        hist = histograms(img, 3)
+        jdm = jdm_to_views(hist, stored)
         steps.append(
             StepRecord(
                 step=t,
                 image=img,
-                phi=synthetic.rbf_phi(hist, stored),
+                phi=rbf_features(hist[None] - stored, synthetic.SIGMA).ravel(),
                 action=t % 3,
                 reward={
                     "cost": -1.0,

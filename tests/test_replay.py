@@ -189,7 +189,8 @@ def test_sigterm_as_the_server_starts_still_stops_it(run_root: Path) -> None:
     )
     parent = psutil.Process(proc.pid)
     try:
-        for _ in range(300):  # until the server child exists (bounded)
+        deadline = time.monotonic() + 60  # until the server child exists (a loaded CI is slow)
+        while time.monotonic() < deadline:
             children = parent.children(recursive=True)
             if children:
                 break

@@ -12,7 +12,13 @@ from collections.abc import Iterator
 import numpy as np
 
 from homing.records.writer import StepRecord
+from homing.vision import histograms, jdm_to_views, rbf_features
 from homing.vision.reward import RewardParts
+
+BIN_SIZE = 3
+"""b of the synthetic views' histograms (the paper's)."""
+SIGMA = 0.01
+"""One RBF width for every feature: the synthetic log needs plausible φ, not eq. 19's."""
 
 ARENA_LAYOUT = {
     "arena": {"size": [1.15, 1.0]},
@@ -67,33 +73,6 @@ def view(pano: np.ndarray, yaw: float, width: int = 160) -> np.ndarray:
     return np.take(pano, np.arange(start, start + width) % w, axis=1)
 
 
-def histograms(images: np.ndarray, bin_size: int = 3) -> np.ndarray:
-    """(..., H, W, 3) uint8 → fraction histograms (..., 3, round(256/b)+1), vectorised."""
-    nb = round(256 / bin_size) + 1
-    lead = images.shape[:-3]
-    px = images.reshape(-1, images.shape[-3] * images.shape[-2], 3) // bin_size  # (k, P, 3)
-    k, p = px.shape[:2]
-    idx = (np.arange(k)[:, None, None] * 3 + np.arange(3)[None, None, :]) * nb + px
-    counts = np.bincount(idx.ravel(), minlength=k * 3 * nb).reshape(*lead, 3, nb)
-    return counts / p
-
-
-def rbf_phi(hist: np.ndarray, stored: np.ndarray, sigma: float = 0.01) -> np.ndarray:
-    """φ = exp(-d² / 2σ²) over d = h(s) − h(v_j): (3, B) and (m, 3, B) → (m·3·B,)."""
-    d = hist[None] - stored
-    return np.exp(-(d**2) / (2 * sigma**2)).ravel()
-
-
-def jdm(hist: np.ndarray, stored: np.ndarray) -> np.ndarray:
-    """Jeffrey divergence per stored view and channel (eq. 9): → (m, 3)."""
-    h, k = hist[None], stored
-    s = h + k
-    with np.errstate(divide="ignore", invalid="ignore"):
-        a = np.where(h > 0, h * np.log(2 * h / s), 0.0)
-        b = np.where(k > 0, k * np.log(2 * k / s), 0.0)
-    return (a + b).sum(axis=-1)
-
-
 def steps(
     n_steps: int, *, m: int = 3, height: int = 120, width: int = 160, seed: int = 0
 ) -> Iterator[StepRecord]:
@@ -101,7 +80,7 @@ def steps(
     rng = np.random.default_rng(seed)
     pano = panorama(height, width * 12, seed)
     stored_yaws = np.pi / 4 + np.linspace(-0.5, 0.5, m)
-    stored = histograms(np.stack([view(pano, y, width) for y in stored_yaws]))
+    stored = np.stack([histograms(view(pano, y, width), BIN_SIZE) for y in stored_yaws])
     x, y, yaw = 0.2, 0.25, -2.36
     prev = None
     for t in range(n_steps):
@@ -112,8 +91,8 @@ def steps(
         # Sensor grain per frame: real frames never repeat exactly, and zstd would dedupe them.
         grain = rng.normal(0, 2.0, (height, width, 3))
         img = np.clip(view(pano, yaw, width) + grain, 0, 255).astype(np.uint8)
-        hist = histograms(img)
-        j = jdm(hist, stored)
+        hist = histograms(img, BIN_SIZE)
+        j = jdm_to_views(hist, stored)
         mean = j.mean(axis=1)
         delta = 0.0 if prev is None else float(np.max(prev - mean))
         prev = mean
@@ -121,7 +100,7 @@ def steps(
         yield StepRecord(
             step=t,
             image=img,
-            phi=rbf_phi(hist, stored),
+            phi=rbf_features(hist[None] - stored, SIGMA).ravel(),
             action=a,
             reward=RewardParts(
                 cost=-1.0, delta_jdm=delta, position=0.0, punishment=0.0, total=-1.0 + delta
