@@ -125,8 +125,9 @@ termination:
   views: null                      # ours: all m = 7 stored views (a list of indices: a subset)
 
 starts:                            # where a training episode begins (section V: the training start)
-  rule: fixed                      # fixed | exploring | curriculum | mixture
-  p_fixed: 0.5                     # ours, mixture: probability of the training start
+  rule: mixture                    # ours: fixed (the paper) | exploring | curriculum | mixture
+  p_fixed: 0.5                     # ours, mixture: probability of the training start (notebook,
+                                   #   2026-12-16: training starts screened)
   radius0: 0.25                    # ours, curriculum: first starts within this of home (m)
   growth: 0.01                     # ours, curriculum: metres more per episode that got home
   clearance: 0.02                  # ours: room between the robot and any wall or object
@@ -181,6 +182,7 @@ ablation:                          # ours, the paper, and ours with one change o
     m_3: {termination: {views: [1, 3, 5]}}                     # the paper's three stored views
     m_5: {termination: {views: [1, 2, 3, 4, 5]}}               # five views, -30..30 deg
     no_stall_cost: {reward: {stall_cost: 0.0}}
+    fixed_start: {starts: {rule: fixed}}                       # section V: the training start only
   log: {jpeg_quality: 75, phi_dtype: float16}
 
 analyze:

@@ -15,6 +15,7 @@ from homing.analysis.report import render
 from homing.errors import HomingError
 from homing.experiment.build import calibrated_for
 from homing.experiment.config import Params
+from homing.experiment.summary import from_training_start
 from homing.experiment.train import EPISODES_TSV, read_tsv, trial_dir
 from homing.records import find_episode, read_episode
 
@@ -51,7 +52,8 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
     fig1_rotation(arrays, thresholds, out / "fig1_rotation.png")
     jdm_map(arrays, thresholds, layout, views, out / "jdm_map.png")
     shortest = train_metrics["shortest_path_steps"]
-    figures.fig5(per_trial, shortest, out / "fig5_learning.png", params.analyze.smooth)
+    from_start = {k: from_training_start(rows) for k, rows in per_trial.items()}
+    figures.fig5(from_start, shortest, out / "fig5_learning.png", params.analyze.smooth)
     figures.fig6_internals(per_trial, out / "fig6_internals.png")
     n = train.episodes
     picks = sorted({0, n // 2 - 1 if n > 2 else 0, n - 1})

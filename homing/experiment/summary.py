@@ -9,19 +9,32 @@ WINDOW = 50
 window's mean steps to be at most a third of the first's."""
 
 
+def from_training_start(rows: list[dict]) -> list[dict]:
+    """The episodes that began at the training start (all of them under the paper's protocol):
+    the ones whose steps compare with the training start's shortest path."""
+    return [r for r in rows if r.get("from_training_start", 1)]
+
+
 def trial_summary(rows: list[dict], window: int = WINDOW) -> dict:
+    """The first and last ``window`` episodes from the training start, and the trial's total."""
+    total, episodes = int(sum(r["steps"] for r in rows)), len(rows)
+    rows = from_training_start(rows)
     steps = np.array([r["steps"] for r in rows], dtype=float)
     home = np.array([r["reached_home"] for r in rows], dtype=float)
     w = min(window, max(len(rows) // 2, 1))
-    first, last = float(steps[:w].mean()), float(steps[-w:].mean())
+    if not rows:  # exploring starts: no episode began at the training start
+        first = last = float("nan")
+    else:
+        first, last = float(steps[:w].mean()), float(steps[-w:].mean())
     return {
-        "episodes": len(rows),
+        "episodes": episodes,
+        "episodes_from_training_start": len(rows),
         "window": w,
         "first_mean_steps": first,
         "last_mean_steps": last,
         "converged": bool(last <= first / 3),
-        "home_rate_last": float(home[-w:].mean()),
-        "total_steps": int(steps.sum()),
+        "home_rate_last": float(home[-w:].mean()) if rows else float("nan"),
+        "total_steps": total,
     }
 
 

@@ -145,13 +145,23 @@ def load_checkpoint(path: Path, agent, vision) -> tuple[list[dict], int]:
 
 
 def episode_row(
-    trial: int, stats, sigma: dict, first: np.ndarray, last: np.ndarray, path: float, home: float
+    trial: int,
+    stats,
+    sigma: dict,
+    first: np.ndarray,
+    last: np.ndarray,
+    path: float,
+    home: float,
+    from_training_start: bool,
 ) -> dict:
     """One line of per-episode metrics (Fig. 5, Fig. 6 a–c), with ground-truth outcome."""
     s = stats.as_dict()
     row = {
         "trial": trial,
         "episode": stats.episode,
+        "from_training_start": int(from_training_start),
+        "start_x": float(first[0]),
+        "start_y": float(first[1]),
         "steps": stats.steps,
         "return": stats.episode_return,
         "reached_home": int(stats.terminated),
@@ -243,7 +253,9 @@ def run_trial(
         length = float(np.hypot(*np.diff(xy[:, :2], axis=0).T).sum())
         last = xy[-1]
         d = min(math.hypot(last[0] - v.x, last[1] - v.y) for v in views)
-        rows.append(episode_row(spec.trial, stats, vision.sigma_stats(), xy[0], last, length, d))
+        sigma = vision.sigma_stats()
+        fixed = pose == starts.fixed
+        rows.append(episode_row(spec.trial, stats, sigma, xy[0], last, length, d, fixed))
         save_checkpoint(tdir / CHECKPOINT, agent, vision, rows, episode + 1)
         write_tsv(tdir / EPISODES_TSV, rows)
         if progress:
