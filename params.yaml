@@ -179,3 +179,9 @@ analyze:
   smooth: 10                       # moving mean over this many episodes in Fig. 5
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
   animation_frames: 64             # about this many frames in all (~1.7 MB; docs/notebook.md)
+
+executor:                          # where trials and evaluations run; no result depends on it
+  backend: processes               # processes: `workers` processes here | ray: one Ray task each
+  address: null                    # ray: the head as host:port; null: RAY_ADDRESS, else Ray started here
+  max_retries: 3                   # ray: a job whose worker or node died runs again (a trial resumes)
+  dashboard: false                 # ray started here: serve its dashboard on 127.0.0.1 (needs ray[default])

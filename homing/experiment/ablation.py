@@ -39,7 +39,9 @@ def ablation(inputs: Inputs, out: Path, shortest_path_steps: int) -> dict[str, A
         names += [name] * len(trials)
     done = sum(episodes_done(trial_dir(s.out, s.trial) / CHECKPOINT) for s in specs)
     total = len(specs) * ab.episodes
-    results = run_parallel(run_trial, specs, ab.workers, "ablation episodes", total, done)
+    results = run_parallel(
+        run_trial, specs, ab.workers, "ablation episodes", total, done, params.executor
+    )
 
     table = {}
     for name in ab.variants:

@@ -10,10 +10,11 @@ the sections themselves; the stage sections below are all ours, so every value i
 from __future__ import annotations
 
 import copy
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from homing.errors import ParamsError
 from homing.experiment.calibrate import CalibrateConfig
@@ -131,6 +132,30 @@ class AblationParams(Strict):
     log: LogParams
 
 
+class ExecutorParams(Strict):
+    """Section ``executor``: where trials and evaluations run. No result depends on it (the
+    same seeds give the same bytes under either backend), so no run records it and no stage
+    reruns when it changes. README, "Running on a cluster", says what a cluster needs."""
+
+    backend: Literal["processes", "ray"]
+    """'processes': ``workers`` spawned processes here, no Ray; 'ray': one Ray task each."""
+    address: str | None
+    """A running Ray cluster's head, as host:port; None: the address in RAY_ADDRESS if set,
+    else a Ray started here for the stage with ``workers`` CPUs."""
+    max_retries: Annotated[int, Field(ge=0, le=100)]
+    """Ray: a task whose worker or node died runs again up to this often (a trial resumes from
+    its last checkpoint, an evaluation starts over)."""
+    dashboard: bool
+    """Ray started here: serve its dashboard on 127.0.0.1 (needs ``ray[default]``)."""
+
+    @field_validator("address")
+    @classmethod
+    def _host_port(cls, value: str | None) -> str | None:
+        if value is not None and not re.fullmatch(r"[^\s:/]+:\d{1,5}", value):
+            raise ValueError("the Ray head as host:port (e.g. 10.0.0.5:6379), or null")
+        return value
+
+
 class AnalyzeParams(Strict):
     """Section ``analyze``: how the figures are drawn."""
 
@@ -168,6 +193,7 @@ class Params(Strict):
     evaluate: EvaluateParams
     ablation: AblationParams
     analyze: AnalyzeParams
+    executor: ExecutorParams
 
     @classmethod
     def load(cls, path: str | Path = "params.yaml") -> Params:

@@ -118,13 +118,17 @@ class EvalSpec(RunSpec):
 
 def run_evaluation(spec: EvalSpec, progress=None) -> list[dict]:
     """Every policy × start of one trial; returns one row per episode."""
+    import shutil
+
     from homing.experiment.task import step_record
     from homing.experiment.train import load_checkpoint
     from homing.learner import action_probabilities, sample_action
-    from homing.records import RunMeta, RunRecorder
+    from homing.records import RunMeta, RunRecorder, episode_path
     from homing.sim.planner import near_any
 
     p = spec.evaluate
+    for policy in p.policies:  # a retried evaluation (executor.max_retries) starts over
+        shutil.rmtree(episode_path(spec.out / "logs" / policy, spec.trial, 0).parent, True)
     x = spec.experiment(spec.episodes_trained, 0, learn_sigma=False)
     views, vision, agent, env, arena = x.views, x.vision, x.agent, x.env, x.arena
     step_period = x.world.actions.control_period  # the logs' clock (x is reused below)
@@ -292,7 +296,9 @@ def evaluate(inputs: Inputs, train_dir: Path, out: Path) -> EvaluationResult:
         for k, c in enumerate(checkpoints)
     ]
     total = len(specs) * len(starts) * len(p.policies)
-    results = run_parallel(run_evaluation, specs, train.workers, "evaluate episodes", total)
+    results = run_parallel(
+        run_evaluation, specs, train.workers, "evaluate episodes", total, 0, params.executor
+    )
     rows = [r for rs in results for r in rs]
     summary = summarise(rows)
     summary["success_radius_m"] = p.success_radius

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from homing.experiment.config import LogParams, Variant
+from homing.experiment.config import ExecutorParams, LogParams, Variant
 from homing.experiment.parallel import run_parallel
 from homing.experiment.spec import RunSpec
 from homing.records.meta import params_hash
@@ -266,11 +266,16 @@ def remove_stale_runs(root: Path, keep: list[str]) -> list[Path]:
     return stale
 
 
-def run_trials(specs: list[TrialSpec], workers: int, desc: str = "train") -> dict[int, list[dict]]:
-    """Run trials in ``workers`` processes (in this process if 1), with progress bars."""
+def run_trials(
+    specs: list[TrialSpec],
+    workers: int,
+    desc: str = "train",
+    executor: ExecutorParams | None = None,
+) -> dict[int, list[dict]]:
+    """Run trials in ``workers`` processes (in this process if 1) or on Ray, with progress bars."""
     total = sum(s.episodes for s in specs)
     done = sum(episodes_done(trial_dir(s.out, s.trial) / CHECKPOINT) for s in specs)
-    results = run_parallel(run_trial, specs, workers, desc, total, done)
+    results = run_parallel(run_trial, specs, workers, desc, total, done, executor)
     return {s.trial: r for s, r in zip(specs, results, strict=True)}
 
 
@@ -298,7 +303,7 @@ def train(inputs: Inputs, out: Path) -> TrainResult:
     variant = inputs.params.trained()
     budget = Budget(p.seeds, p.episodes, p.max_episode_steps)
     specs, resumed = prepare_trials(inputs, variant, budget, out, p.log, train=p.model_dump())
-    per_trial = run_trials(specs, p.workers, desc=f"train[{p.config}]")
+    per_trial = run_trials(specs, p.workers, f"train[{p.config}]", inputs.params.executor)
 
     world, near = inputs.params.world, inputs.thresholds["near"]
     start, views = (world.start.x, world.start.y, world.start.yaw), inputs.view_poses(variant)
