@@ -213,7 +213,7 @@ def test_two_nodes_give_the_bytes_of_the_process_pool(inputs, reference, cluster
     results = run(fn, trial_specs(inputs, out), on_ray(cluster.address))
     bars = capsys.readouterr().err  # the driver's bars saw every episode of both trials
     assert f"{len(SEEDS) * EPISODES}/{len(SEEDS) * EPISODES}" in bars
-    assert all(f"trial {k}: episode {EPISODES}, done in" in bars for k in range(len(SEEDS)))
+    assert all(f"trial {k}, episode {EPISODES}, done in" in bars for k in range(len(SEEDS)))
     assert results == reference[1]
     assert hashes(out) == reference[0]
     nodes = {attempts(marks, k)[0][0] for k in range(len(SEEDS))}

@@ -90,7 +90,7 @@ def run_parallel(
                 desc=f"  trial {trial}",
                 position=len(bars) + 1,
                 leave=False,
-                bar_format="{desc}: {postfix}",
+                bar_format="{desc}{postfix}",  # tqdm puts ", " before the postfix
             )
         what = f"step {steps}" if kind == "step" else f"done in {steps} steps"
         bars[trial].set_postfix_str(f"episode {episode + 1}, {what}")
