@@ -77,11 +77,31 @@ stages:
           cache: false
           x: episode
 
+  heldout:                         # the yardstick: no training setting reaches it
+    cmd: >-
+      python pipeline/heldout.py --params params.yaml --snapshots data/snapshots
+      --out data/heldout/yardstick.json
+    deps:
+      - pipeline/heldout.py
+      - homing/actions.py
+      - homing/params.py
+      - homing/experiment/config.py
+      - homing/experiment/heldout.py
+      - homing/records/meta.py
+      - homing/sim
+      - data/snapshots
+    params:
+      - world
+      - heldout
+    outs:
+      - data/heldout/yardstick.json:
+          cache: false             # in git: every run is measured from these starts
+
   evaluate:
     cmd: >-
       python pipeline/evaluate.py --params params.yaml --snapshots data/snapshots
-      --thresholds data/calibration/thresholds.json --train data/train --out data/evaluate
-      --metrics data/metrics/evaluate.json
+      --thresholds data/calibration/thresholds.json --heldout data/heldout/yardstick.json
+      --train data/train --out data/evaluate --metrics data/metrics/evaluate.json
     deps:
       - pipeline/evaluate.py
       - homing/actions.py
@@ -93,6 +113,7 @@ stages:
       - homing/records
       - data/snapshots
       - data/calibration/thresholds.json
+      - data/heldout/yardstick.json
       - data/train
     params:
       - world
@@ -102,6 +123,7 @@ stages:
       - termination
       - paper
       - train
+      - heldout
       - evaluate
     outs:
       - data/evaluate:
@@ -164,16 +186,20 @@ stages:
       - homing/records
       - data/snapshots
       - data/calibration
+      - data/heldout/yardstick.json
       - data/train
       - data/evaluate
       - data/metrics/train.json
       - data/metrics/evaluate.json
     params:
+      - world
+      - calibrate
       - agent
       - reward
       - termination
       - paper
       - train
+      - heldout
       - analyze
     outs:
       - data/figures:

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 from homing.errors import HomingError
 
-SUBCOMMANDS = ("homing.records.cli_replay", "homing.analysis.dvc_plots")
+SUBCOMMANDS = ("homing.records.cli_replay", "homing.analysis.dvc_plots", "homing.experiment.probe")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,4 +1,8 @@
-"""Stage `evaluate`: trained learners, greedy and final policy, from many starts (no learning)."""
+"""Stage `evaluate`: a trained run on the held-out yardstick, greedy and final policy (no learning).
+
+Any run directory can be measured: `--train` names it (the train stage's `data/train` in the
+pipeline; a paper-scale run of the paper's configuration, say, by hand).
+"""
 
 import json
 from pathlib import Path
@@ -9,28 +13,47 @@ from homing.experiment.inputs import Inputs, stage_parser
 from homing.experiment.train import write_tsv
 
 
+def _ci(e: dict) -> str:
+    if e["mean"] is None:
+        return "–"
+    if e["ci_low"] is None:
+        return f"{e['mean']:.2f}"
+    return f"{e['mean']:.2f} [{e['ci_low']:.2f}, {e['ci_high']:.2f}]"
+
+
 @exit_on_error
 def main() -> None:
     parser = stage_parser(__doc__)
-    parser.add_argument("--train", type=Path, required=True, help="the train stage's run")
+    parser.add_argument("--heldout", type=Path, required=True, help="the heldout stage's yardstick")
+    parser.add_argument("--train", type=Path, required=True, help="a trained run directory")
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--metrics", type=Path, required=True)
     args = parser.parse_args()
 
     inputs = Inputs.from_args(args)
-    result = evaluate(inputs, args.train, args.out)
+    result = evaluate(inputs, args.heldout, args.train, args.out)
 
     args.metrics.parent.mkdir(parents=True, exist_ok=True)
     args.metrics.write_text(json.dumps(result.summary, indent=2) + "\n")
     write_tsv(args.out / "episodes.tsv", result.rows)
-    (args.out / "starts.json").write_text(json.dumps(result.starts, indent=1) + "\n")
+    write_tsv(args.out / "catchment.tsv", result.catchment)
+    s = result.summary
     for policy in inputs.params.evaluate.policies:
-        s = result.summary[policy]
+        e = s[policy]
         print(
-            f"evaluate[{policy}]: success {s['success_rate']:.0%}, from the training start "
-            f"{s['training_start_successes']}/{s['trials']}, SPL {s['spl']:.2f}, "
-            f"false terminations {s['false_terminations']}"
+            f"evaluate[{s['run']['name']}, {policy}]: "
+            f"held-out success {_ci(e['heldout']['success'])}, "
+            f"SPL {_ci(e['heldout']['spl'])}, from the training start "
+            f"{e['training_start_successes']}/{e['trials']}, "
+            f"false terminations {e['false_terminations']}"
         )
+    if s["catchment"]:
+        print(f"evaluate[{s['run']['name']}]: catchment {_ci(s['catchment']['share'])} of the grid")
+    st = s["stability"]
+    print(
+        f"evaluate[{s['run']['name']}]: {st['stable_trials']}/{st['n_trials']} trials stable, "
+        f"{st['converged_trials_old_test']}/{st['n_trials']} pass the old convergence test"
+    )
 
 
 if __name__ == "__main__":

@@ -90,7 +90,7 @@ def test_round_objects_stay_circles(world: WorldConfig) -> None:
 def test_evaluation_map_has_one_colour_bar_for_the_success_share(world: WorldConfig) -> None:
     starts = [
         {"index": 0, "kind": "training", "pose": [0.2, 0.25, -2.36]},
-        {"index": 1, "kind": "random", "pose": [0.5, 0.5, 0.0]},
+        {"index": 1, "kind": "heldout", "pose": [0.5, 0.5, 0.0]},
         {"index": 2, "kind": "abduction", "pose": [0.7, 0.3, 1.0]},
     ]
     success = {0: [True, True], 1: [True, False], 2: [False, False]}

@@ -32,7 +32,8 @@ TINY = {
         "turn_step_deg": 45.0,
     },
     "train": {"seeds": [0, 1], "episodes": 3, "max_episode_steps": 15, "workers": 2},
-    "evaluate": {"starts": 2, "abductions": 1, "abduct_after": 3, "max_episode_steps": 8},
+    "heldout": {"starts": 2, "abductions": 1, "catchment_spacing": 0.4, "catchment_headings": 2},
+    "evaluate": {"abduct_after": 3, "max_episode_steps": 8, "catchment_trials": 1},
     "ablation": {
         "seeds": [5],
         "episodes": 2,
@@ -97,10 +98,17 @@ def test_every_stage_writes_outputs_that_make_sense(project):
         "fig5_learning.png",
         "fig6_internals.png",
         "fig6_routes.png",
+        "evaluation_map.png",
+        "catchment_map.png",
+        "yardstick.png",
     } <= figures
     report = (d / "report.md").read_text()
     assert "trials converged" in report and "figures/fig5_learning.png" in report
     assert "ablation.md" in report
+    assert (
+        "## Configurations on the same yardstick" in report
+        and "figures/catchment_map.png" in report
+    )
     # Reproducible: nothing changed, nothing reruns.
     again = dvc("status", cwd=project)
     assert "up to date" in again.stdout, again.stdout

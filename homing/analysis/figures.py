@@ -18,6 +18,7 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Wedge  # noqa: E402
 
 from homing.analysis.arena_map import draw_arena  # noqa: E402
 
@@ -177,7 +178,7 @@ def ablation_bars(table: dict[str, dict], shortest: int, out: Path) -> None:
     plt.close(fig)
 
 
-START_MARKERS = {"training": "s", "random": "o", "abduction": "^"}
+START_MARKERS = {"training": "s", "heldout": "o", "abduction": "^"}
 
 
 def evaluation_map(
@@ -225,7 +226,7 @@ def evaluation_figure(
                 xytext=(x, y),
                 arrowprops={"arrowstyle": "->", "lw": 0.8},
             )
-        ax.set_title(f"{policy} policy: share of trials reaching home from each start")
+        ax.set_title(f"{policy} policy: share of trials home from each start", fontsize=10)
     kinds = [k for k in START_MARKERS if any(s["kind"] == k for s in starts)]
     handles = [
         Line2D([], [], marker=START_MARKERS[k], ls="none", mfc="0.85", mec="k", ms=7, label=k)
@@ -241,3 +242,103 @@ def evaluation_figure(
         shrink=0.9,
     )
     return fig
+
+
+def catchment_map(
+    rows: list[dict], catchment: dict, layout: dict, views: list[dict], out: Path
+) -> None:
+    """The greedy policy's catchment: every grid pose as a wedge pointing its way, coloured by
+    the share of trials that got home from it; grid positions not drawn are blocked or within
+    the success radius of a stored view."""
+    fig, ax = plt.subplots(figsize=(7.4, 5.6), layout="constrained")
+    draw_arena(ax, layout, views)
+    norm, cmap = Normalize(0, 1), plt.get_cmap("RdYlGn")
+    poses = catchment["poses"]
+    share = np.zeros(len(poses))
+    count = np.zeros(len(poses))
+    for r in rows:
+        share[r["pose"]] += r["success"]
+        count[r["pose"]] += 1
+    share = np.divide(share, count, out=np.full(len(poses), np.nan), where=count > 0)
+    half = 180 / catchment["headings"]
+    radius = 0.47 * catchment["spacing"]
+    for (x, y, yaw), v in zip(poses, share, strict=True):
+        deg = np.degrees(yaw)
+        colour = "0.85" if np.isnan(v) else cmap(norm(v))
+        ax.add_patch(
+            Wedge((x, y), radius, deg - half, deg + half, fc=colour, ec="k", lw=0.4, zorder=4)
+        )
+    trials = sorted({r["trial"] for r in rows})
+    home = np.nanmean(share) if rows else np.nan
+    ax.set_title(
+        f"greedy policy, trials {', '.join(map(str, trials))}: home from {home:.0%} of "
+        f"{len(poses)} grid poses\n(each wedge: one heading; colour: share of trials home)",
+        fontsize=10,
+    )
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="share of trials home")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def yardstick_figure(summary: dict, out: Path) -> None:
+    """(a) success against the start's distance to home, per policy, with intervals over
+    trials; (b) each trial's success from the training start and from the held-out starts."""
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 4.3), layout="constrained")
+    colours = {"greedy": "tab:blue", "final": "tab:orange"}
+    for k, policy in enumerate(p for p in ("greedy", "final") if p in summary):
+        bins = summary[policy]["heldout"]["success_by_distance"]
+        mid = [
+            (b["from_m"] + (b["to_m"] if b["to_m"] is not None else b["from_m"] + 0.2)) / 2
+            for b in bins
+        ]
+        mid = np.array(mid) + (k - 0.5) * 0.012  # side by side
+        mean = np.array([b["success"]["mean"] for b in bins], dtype=float)
+        lo = np.array([_or_nan(b["success"]["ci_low"]) for b in bins])
+        hi = np.array([_or_nan(b["success"]["ci_high"]) for b in bins])
+        ax.errorbar(
+            mid,
+            mean,
+            yerr=[mean - lo, hi - mean],
+            marker="o",
+            capsize=3,
+            color=colours[policy],
+            label=policy,
+        )
+        held = summary[policy]["heldout"]
+        per = held["per_trial_success"]
+        train = summary[policy]["training_start"]["per_trial_success"]
+        xs = np.arange(len(per))
+        ax2.plot(
+            xs + (k - 0.5) * 0.25,
+            per,
+            "o",
+            color=colours[policy],
+            label=f"{policy}: held-out starts",
+        )
+        ax2.plot(
+            xs + (k - 0.5) * 0.25,
+            train,
+            "x",
+            color=colours[policy],
+            ms=8,
+            label=f"{policy}: training start",
+        )
+    ax.set_xlabel("distance from the start to the home point (m)")
+    ax.set_ylabel("share of episodes home (mean over trials)")
+    ax.set_title(
+        "(a) success against distance to home (bars: 95 % interval over trials)", fontsize=10
+    )
+    ax.set_ylim(-0.02, 1.02)
+    ax2.set_xlabel("trial")
+    ax2.set_ylabel("share home")
+    ax2.set_title("(b) each trial: the training start against the held-out starts", fontsize=10)
+    ax2.set_ylim(-0.05, 1.05)
+    for a in (ax, ax2):
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def _or_nan(v: float | None) -> float:
+    return np.nan if v is None else float(v)

@@ -17,6 +17,49 @@ def _num(x: float | None, fmt: str = ".0f") -> str:
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
 
+TARGETS = {
+    "heldout_success": 0.90,
+    "heldout_success_low": 0.80,
+    "heldout_spl": 0.60,
+    "catchment": 0.85,
+}
+"""The project's targets on the yardstick (greedy policy, held-out starts and catchment grid)."""
+
+
+def _ci(e: dict | None, pct: bool = True, fmt: str = ".2f") -> str:
+    """'58 % [49, 66]' (pct) or '0.34 [0.28, 0.41]': a mean over trials and its interval."""
+    if not e or e.get("mean") is None:
+        return "–"
+    show = (lambda v: f"{100 * v:.0f}") if pct else (lambda v: format(v, fmt))
+    unit = "%" if pct else ""
+    if e.get("ci_low") is None:
+        return f"{show(e['mean'])}{unit}"
+    return f"{show(e['mean'])}{unit} [{show(e['ci_low'])}, {show(e['ci_high'])}]"
+
+
+def _points(e: dict | None) -> str:
+    """A difference of two shares over trials: '+29 points [13, 48]'."""
+    if not e or e.get("mean") is None:
+        return "–"
+    lo, hi = e.get("ci_low"), e.get("ci_high")
+    band = f" [{100 * lo:+.0f}, {100 * hi:+.0f}]" if lo is not None else ""
+    return f"{100 * e['mean']:+.0f} points{band}"
+
+
+def _times(x: float | None) -> str:
+    return "– (none home)" if x is None else f"{x:.2f}×"
+
+
+def _short(value: float | None, target: float, pct: bool = True) -> str:
+    """'yes', or by how much ``value`` falls short of ``target``."""
+    if value is None:
+        return "**not measured**"
+    gap = target - value
+    if gap <= 1e-12:
+        return "yes"
+    return f"**no**: short by {100 * gap:.0f} points" if pct else f"**no**: short by {gap:.2f}"
+
+
 def _possible(train: dict, w: int) -> str:
     """Why some trials cannot pass the convergence test at all (when it is so)."""
     fewest, n = train.get("fewest_steps_home"), train["n_trials"]
@@ -30,44 +73,62 @@ def _possible(train: dict, w: int) -> str:
     )
 
 
-def render(train: dict, evaluate: dict, thresholds: dict, sigma: dict, meta: dict) -> str:
-    """The report as Markdown (figures are linked relative to data/)."""
+def render(
+    train: dict,
+    evaluate: dict,
+    thresholds: dict,
+    sigma: dict,
+    meta: dict,
+    compare: dict[str, dict | None] | None = None,
+) -> str:
+    """The report as Markdown (figures are linked relative to data/). ``compare``: other runs'
+    yardstick metrics by label (None: listed in analyze.compare, but missing)."""
     n = train["n_trials"]
     sp = train["shortest_path_steps"]
     g, f = evaluate.get("greedy", {}), evaluate.get("final", {})
+    gh, fh = g.get("heldout", {}), f.get("heldout", {})
+    catch, stab = evaluate.get("catchment"), evaluate["stability"]
+    descent = meta.get("descent")
     tr = train["trials"]
     first = sum(t["first_mean_steps"] for t in tr.values()) / n
     last = train["last_mean_steps"]
     w = next(iter(tr.values()))["window"]
+    sw = stab["window"]
     psi = thresholds["psi"][meta["rule"]]
+    level = f"{100 * evaluate['confidence']:.0f} %"
+    held_n = gh.get("starts", 0)
     lines = [
         "# Reproduction report: visual homing with Sarsa(λ), JDM and RBF features",
         "",
         f"Configuration `{train['config']}`: {n} trials × {next(iter(tr.values()))['episodes']} episodes "
         f"(params hash `{meta['params_hash'][:12]}`). Built by `dvc repro` from the logs and metrics in "
-        "`data/`; every number below comes from those files.",
+        f"`data/`; every number below comes from those files. A figure over trials is their mean with "
+        f"its {level} interval in brackets (a bootstrap over trials: `homing/experiment/stats.py`).",
         "",
         "## Headline numbers against the paper's claims",
         "",
         "| the paper says | measured here |",
         "|---|---|",
         f"| all 8 trials converged (section V-C) | {train['converged_trials']}/{n} trials converged "
-        f"(mean steps of the last {w} episodes at most a third of the first {w}) |",
+        f"(mean steps of the last {w} episodes at most a third of the first {w}); "
+        f"{stab['stable_trials']}/{n} stable (at least {_pct(stab['home_share_target'])} of the last {sw} "
+        f"episodes home, in at most {stab['steps_ratio_target']:g}× the shortest path) |",
         f"| steps fall exponentially over episodes (Fig. 5b) | mean steps {first:.0f} in the first {w} "
         f"episodes → {last:.0f} in the last {w} ({last / sp:.2f}× the shortest path of {sp} steps) |",
         f"| the robot learns to reach home from the training start | final policy: "
         f"{f.get('training_start_successes', '–')}/{n} trials; greedy: {g.get('training_start_successes', '–')}/{n} |",
-        f"| … from any location, home hidden or not (section V) | final policy {_pct(f.get('success_rate'))} of all "
-        f"evaluation episodes, {_pct(f.get('success_home_out_of_view'))} where home starts out of view; "
-        f"greedy {_pct(g.get('success_rate'))} |",
+        f"| … from any location, home hidden or not (section V) | from {held_n} held-out starts: final policy "
+        f"{_ci(fh.get('success'))}, greedy {_ci(gh.get('success'))}; where home starts out of view: final "
+        f"{_ci(fh.get('success_home_out_of_view'))}, greedy {_ci(gh.get('success_home_out_of_view'))} |",
         f"| abduction is solved directly (section VI) | after displacement: final policy "
-        f"{_pct(f.get('success_by_start', {}).get('abduction'))}, greedy {_pct(g.get('success_by_start', {}).get('abduction'))} |",
-        f"| path efficiency (not reported) | SPL final {_num(f.get('spl'), '.2f')}, greedy {_num(g.get('spl'), '.2f')}; "
-        f"path / shortest path on successes: final {_num(f.get('mean_path_ratio_success'), '.2f')}, "
-        f"greedy {_num(g.get('mean_path_ratio_success'), '.2f')} |",
+        f"{_ci(f.get('abduction', {}).get('success'))}, greedy {_ci(g.get('abduction', {}).get('success'))} |",
+        f"| path efficiency (not reported) | SPL from the held-out starts: final {_ci(fh.get('spl'), False)}, "
+        f"greedy {_ci(gh.get('spl'), False)}; path / shortest path on successes: final "
+        f"{_ci(fh.get('path_ratio_success'), False)}, greedy {_ci(gh.get('path_ratio_success'), False)} |",
         f"| JDM ends the episode at home (section IV-E) | false terminations (JDM fired farther than "
         f"{evaluate['success_radius_m'] * 100:.0f} cm / {evaluate['success_heading_deg']:.0f}° from every stored view): "
-        f"final {f.get('false_terminations', '–')}, greedy {g.get('false_terminations', '–')} |",
+        f"final {f.get('false_terminations', '–')}, greedy {g.get('false_terminations', '–')} of "
+        f"{g.get('episodes', '–')} episodes each |",
         f"| σ settles after about 10 episodes (section IV-K) | mean σ changed by {sigma['late_change']:.1%} "
         f"between episode 10 and the last episode (by {sigma['early_change']:.0%} over the first 10) |",
         "",
@@ -81,10 +142,18 @@ def render(train: dict, evaluate: dict, thresholds: dict, sigma: dict, meta: dic
         f"{f.get('training_start_successes', '–')}/{n} (greedy {g.get('training_start_successes', '–')}/{n}) | "
         f"{_yes(f.get('training_start_successes', 0) >= math.ceil(7 * n / 8))} |",
         f"| last {w} episodes at most 2× the shortest path | {last / sp:.2f}× | {_yes(last / sp <= 2)} |",
+    ]
+    lines += _yardstick_targets(g, catch, descent, stab, n)
+    lines += [
         "",
         "Where a target is missed: what was tried, run by run, is in "
-        "[docs/notebook.md](../docs/notebook.md#2026-12-15--the-committed-run-against-the-targets).",
+        "[docs/notebook.md](../docs/notebook.md#2026-12-15--the-committed-run-against-the-targets); "
+        "the yardstick, its intervals and the stability measure, and what they cost, in "
+        "[its entry](../docs/notebook.md#2026-12-16--a-held-out-yardstick-the-catchment-map-and-a-stability-measure).",
         "",
+    ]
+    lines += _comparison(train, evaluate, compare or {})
+    lines += [
         "## Thresholds (stage `calibrate`)",
         "",
         f"ψ = {psi['psi']:.4f} for the `{meta['rule']}` termination rule: it fires only within "
@@ -105,34 +174,27 @@ def render(train: dict, evaluate: dict, thresholds: dict, sigma: dict, meta: dic
         "",
         "![Fig. 6 d-f](figures/fig6_routes.png)",
         "",
-        "| trial | first mean steps | a third of it | last mean steps | converged | home rate, last episodes |",
-        "|---|---|---|---|---|---|",
+        f"Per trial: the old convergence test (the first {w} episodes' mean steps against the last {w}'s), "
+        f"and the stability measure: of the last {sw} episodes, the share home and their mean steps "
+        f"against the shortest path of {stab['shortest_path_steps']} steps (stable: at least "
+        f"{_pct(stab['home_share_target'])}, at most {stab['steps_ratio_target']:g}×).",
+        "",
+        "| trial | first mean steps | a third of it | last mean steps | converged (old test) | home, last episodes | their steps / shortest path | stable |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for k, t in tr.items():
+        st = stab["trials"].get(k, {})
         lines.append(
             f"| {k} | {t['first_mean_steps']:.1f} | {t['first_mean_steps'] / 3:.1f} | "
             f"{t['last_mean_steps']:.1f} | {'yes' if t['converged'] else 'no'} | "
-            f"{_pct(t['home_rate_last'])} |"
+            f"{_pct(st.get('home_share'))} | {_times(st.get('steps_ratio'))} | "
+            f"{'yes' if st.get('stable') else '**no**'} |"
         )
-    lines += [
-        "",
-        "## Evaluation (stage `evaluate`)",
-        "",
-        "![evaluation](figures/evaluation_map.png)",
-        "",
-    ]
-    lines += [
-        "| policy | success | training start | random starts | abductions | false terminations | SPL | steps on success |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for name, e in (("greedy", g), ("final", f)):
-        if e:
-            b = e["success_by_start"]
-            lines.append(
-                f"| {name} | {_pct(e['success_rate'])} | {_pct(b.get('training'))} | {_pct(b.get('random'))} | "
-                f"{_pct(b.get('abduction'))} | {e['false_terminations']} | {_num(e['spl'], '.2f')} | "
-                f"{_num(e['mean_steps_success'])} |"
-            )
+    lines.append(
+        f"| all | | | | {train['converged_trials']}/{n} | {_ci(stab['home_share'])} | "
+        f"{_ci(stab['steps_ratio'], False)}× | {stab['stable_trials']}/{n} |"
+    )
+    lines += _evaluation(evaluate, g, f, catch, descent)
     lines += [
         "",
         "## Ablation (stage `ablation`)",
@@ -140,6 +202,143 @@ def render(train: dict, evaluate: dict, thresholds: dict, sigma: dict, meta: dic
         "Ours, the paper as written, and ours with each change undone alone: [ablation.md](ablation.md).",
     ]
     return "\n".join(lines) + "\n"
+
+
+def _yardstick_targets(
+    g: dict, catch: dict | None, descent: dict | None, stab: dict, n: int
+) -> list[str]:
+    """The targets on the held-out yardstick, each with by how much it is missed."""
+    gh = g.get("heldout", {})
+    success, spl = gh.get("success", {}), gh.get("spl", {})
+    t = TARGETS
+    missed = []
+    for what, value, target in (
+        ("mean", success.get("mean"), t["heldout_success"]),
+        ("lower bound", success.get("ci_low"), t["heldout_success_low"]),
+    ):
+        if value is None:
+            missed.append(f"{what} not measured")
+        elif value < target:
+            missed.append(f"{what} short by {100 * (target - value):.0f} points")
+    both = "yes" if not missed else "**no**: " + ", ".join(missed)
+    bar = (
+        f" (the JDM-bar's steepest descent on calibrate's map: {_pct(descent['share'])} of its poses "
+        f"as far from home, {_pct(descent['share_all_poses'])} of all)"
+        if descent
+        else ""
+    )
+    share = catch["share"] if catch else None
+    rows = [
+        f"| greedy policy from the held-out starts: success at least {_pct(t['heldout_success'])}, "
+        f"its lower bound at least {_pct(t['heldout_success_low'])} | {_ci(success)} | {both} |",
+        f"| … SPL at least {t['heldout_spl']:.1f} | {_ci(spl, False)} | "
+        f"{_short(spl.get('mean'), t['heldout_spl'], pct=False)} |",
+        f"| … no false termination | {gh.get('false_terminations', '–')} | "
+        f"{_yes(gh.get('false_terminations', 1) == 0)} |",
+        f"| catchment: greedy gets home from at least {_pct(t['catchment'])} of the grid's poses{bar} | "
+        f"{_ci(share) if catch else 'not run'} | {_short(share['mean'] if share else None, t['catchment'])} |",
+        f"| every trial stable (its last {stab['window']} training episodes) | {stab['stable_trials']}/{n} | "
+        f"{_yes(stab['stable_trials'] == n)} |",
+    ]
+    return rows
+
+
+def _comparison(train: dict, evaluate: dict, compare: dict[str, dict | None]) -> list[str]:
+    """Ours and every other run measured on the yardstick, side by side."""
+    runs = {f"{evaluate['run']['name']} (stage `train`)": evaluate, **compare}
+    lines = [
+        "## Configurations on the same yardstick",
+        "",
+        "| run | trials × episodes | greedy: success from the held-out starts | greedy: SPL | final policy: success | "
+        "catchment | false terminations | stable trials |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for label, e in runs.items():
+        if e is None:
+            lines.append(f"| {label} | metrics file missing | | | | | | |")
+            continue
+        g, f = e.get("greedy", {}), e.get("final", {})
+        c, st = e.get("catchment"), e["stability"]
+        lines.append(
+            f"| {label} | {e['run']['trials']} × {e['run']['episodes']} | "
+            f"{_ci(g.get('heldout', {}).get('success'))} | {_ci(g.get('heldout', {}).get('spl'), False)} | "
+            f"{_ci(f.get('heldout', {}).get('success'))} | {_ci(c['share']) if c else 'not run'} | "
+            f"{g.get('false_terminations', '–')} | {st['stable_trials']}/{st['n_trials']} |"
+        )
+    if not any("paper" in label for label in compare):
+        lines += [
+            "",
+            "The paper's configuration is not measured here: the pipeline trains it only in the "
+            "ablation's short runs, and a paper-scale run of it does not fit the pipeline's time budget. "
+            'Train one and measure it on this yardstick as README, "Measuring another run", shows; '
+            "listed in `analyze.compare`, it appears in this table.",
+        ]
+    return lines + [""]
+
+
+def _evaluation(
+    evaluate: dict, g: dict, f: dict, catch: dict | None, descent: dict | None
+) -> list[str]:
+    held_n = g.get("heldout", {}).get("starts", 0)
+    lines = [
+        "",
+        "## Evaluation on the held-out yardstick (stages `heldout`, `evaluate`)",
+        "",
+        f"{held_n} held-out starts (`data/heldout/yardstick.json`: stratified over the free floor and "
+        "over headings, seeded apart from training, none within the success radius of a stored view), "
+        "the training start, and abductions from it; both policies, no learning.",
+        "",
+        "![evaluation](figures/evaluation_map.png)",
+        "",
+        "![yardstick](figures/yardstick.png)",
+        "",
+        "| policy | held-out success | SPL | path / shortest on successes | false terminations | training start | abductions | training start minus held-out |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name, e in (("greedy", g), ("final", f)):
+        if e:
+            h = e["heldout"]
+            lines.append(
+                f"| {name} | {_ci(h['success'])} | {_ci(h['spl'], False)} | {_ci(h['path_ratio_success'], False)} | "
+                f"{e['false_terminations']} | {_ci(e['training_start']['success'])} | "
+                f"{_ci(e['abduction']['success'])} | {_points(e['gap_training_minus_heldout'])} |"
+            )
+    lines += ["", "Success against the start's distance to the home point:", ""]
+    bins = g.get("heldout", {}).get("success_by_distance", [])
+    fbins = {b["from_m"]: b for b in f.get("heldout", {}).get("success_by_distance", [])}
+    lines += ["| distance (m) | held-out starts | greedy | final |", "|---|---|---|---|"]
+    for b in bins:
+        to = f"{b['to_m']:.1f}" if b["to_m"] is not None else "…"
+        lines.append(
+            f"| {b['from_m']:.1f}–{to} | {b['starts']} | {_ci(b['success'])} | "
+            f"{_ci(fbins.get(b['from_m'], {}).get('success'))} |"
+        )
+    if catch:
+        trials = ", ".join(map(str, catch["trials"]))
+        lines += [
+            "",
+            f"**Catchment** (greedy policy of trials {trials}): every free pose of a "
+            f"{catch['spacing_m'] * 100:.0f} cm grid × {catch['headings']} headings ({catch['poses']} poses, "
+            f"none within the success radius): home from {_ci(catch['share'])} of them, an area of "
+            f"{_ci(catch['area_m2'], False)} m² of the {catch['free_area_m2']:.2f} m² free floor; "
+            f"{catch['false_terminations']} false terminations. Per trial: "
+            + ", ".join(_pct(v) for v in catch["per_trial"])
+            + ".",
+        ]
+        if descent:
+            lines[-1] += (
+                f" The JDM-bar's steepest descent (no learning) ends home from {_pct(descent['share'])} "
+                f"of calibrate's {descent['poses']} grid poses as far out ({_pct(descent['share_all_poses'])} "
+                f"of all its poses; {descent['local_minima_far']} local minima far from home)."
+            )
+        lines += [
+            "",
+            "![catchment](figures/catchment_map.png)",
+            "",
+            "A weak cell can be watched: `homing probe data/train --trial K --pose X Y YAW_DEG --save probe.rrd` "
+            "runs the trial's learner from that pose and saves the episode for Rerun.",
+        ]
+    return lines
 
 
 def ablation_intro(ablation: dict) -> str:

@@ -1,5 +1,5 @@
-"""The analyze stage: the paper's figures (Fig. 1, 5, 6), the evaluation map, the learning
-animation and data/report.md, from the logs and metrics the other stages wrote."""
+"""The analyze stage: the paper's figures (Fig. 1, 5, 6), the evaluation and catchment maps,
+the learning animation and data/report.md, from the logs and metrics the other stages wrote."""
 
 from __future__ import annotations
 
@@ -14,9 +14,11 @@ from homing.analysis.calibration_figures import fig1_rotation, jdm_map
 from homing.analysis.report import render
 from homing.errors import HomingError
 from homing.experiment.build import calibrated_for
+from homing.experiment.catchment import descent_catchment
 from homing.experiment.config import Params
 from homing.experiment.train import EPISODES_TSV, read_tsv, trial_dir
 from homing.records import find_episode, read_episode
+from homing.sim.snapshots import view_poses
 
 
 def read_json(path: Path) -> dict:
@@ -65,11 +67,33 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
         max_frames=params.analyze.animation_frames,
     )
     eval_rows = read_tsv(data / "evaluate/episodes.tsv")
-    starts = json.loads((data / "evaluate/starts.json").read_text())
+    yardstick = read_json(data / "heldout/yardstick.json")
+    starts = [dict(s) for s in yardstick["starts"]]
     for s in starts:  # an abduction's homing starts where the robot was put down
         if s["displaced_to"]:
             s["pose"] = s["displaced_to"]
     figures.evaluation_map(eval_rows, starts, layout, views, out / "evaluation_map.png")
+    figures.yardstick_figure(evaluate_metrics, out / "yardstick.png")
+    catchment_rows = read_tsv(data / "evaluate/catchment.tsv")
+    if catchment_rows:
+        figures.catchment_map(
+            catchment_rows, yardstick["catchment"], layout, views, out / "catchment_map.png"
+        )
+    h = params.heldout
+    descent = descent_catchment(
+        params.world,
+        view_poses(views),
+        arrays["grid_poses"],
+        arrays["grid_jdm"],
+        params.calibrate.grid_spacing,
+        params.calibrate.grid_headings,
+        h.success_radius,
+        h.success_heading_deg,
+    )
+    compare = {
+        label: json.loads(Path(path).read_text()) if Path(path).is_file() else None
+        for label, path in params.analyze.compare.items()
+    }
 
     sigma = np.array([[r["sigma_mean"] for r in rows] for rows in per_trial.values()]).mean(axis=0)
     k = min(9, len(sigma) - 1)
@@ -77,6 +101,6 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
         "early_change": float(abs(sigma[k] - sigma[0]) / max(sigma[k], 1e-12)),
         "late_change": float(abs(sigma[-1] - sigma[k]) / max(sigma[k], 1e-12)),
     }
-    meta = {"rule": variant.termination.rule, "params_hash": params_sha256}
+    meta = {"rule": variant.termination.rule, "params_hash": params_sha256, "descent": descent}
     used = calibrated_for(variant, thresholds)  # a subset of the stored views has its own ψ, ψ′
-    return render(train_metrics, evaluate_metrics, used, sigma_change, meta)
+    return render(train_metrics, evaluate_metrics, used, sigma_change, meta, compare)

@@ -99,23 +99,73 @@ class TrainParams(Strict):
         return self
 
 
-class EvaluateParams(Strict):
-    """Section ``evaluate`` (the paper reports no evaluation protocol)."""
+class HeldoutParams(Strict):
+    """Section ``heldout``: the yardstick every run is measured on (homing/experiment/heldout.py).
+
+    It depends on the world and the stored views alone, with its own seed: no training or
+    evaluation setting moves a start."""
 
     seed: int
-    starts: Annotated[int, Field(ge=0)]
-    """Other start poses, stratified over the arena (one per grid cell, random heading)."""
+    starts: Annotated[int, Field(ge=1)]
+    """Held-out start poses, stratified over the free space and over headings."""
+    cell_size: Annotated[float, Field(gt=0)]
+    """Spatial strata: cells of this side, each with starts in proportion to its free area."""
+    heading_strata: Annotated[int, Field(ge=1)]
+    """Headings stratified in this many equal sectors."""
     abductions: Annotated[int, Field(ge=0)]
+    """Poses the robot is displaced to from the training start (section VI)."""
+    start_clearance: Annotated[float, Field(ge=0)]
+    """Extra room between a start's robot footprint and any wall or object."""
+    success_radius: Annotated[float, Field(gt=0)]
+    """Success: the JDM ended the episode AND the robot is within this and success_heading_deg
+    of a stored-view pose. No start lies within this of a stored view, whatever its heading."""
+    success_heading_deg: Annotated[float, Field(gt=0)]
+    planner_radius: Annotated[float, Field(gt=0)]
+    """Shortest paths end within this and planner_heading_deg of a stored-view pose."""
+    planner_heading_deg: Annotated[float, Field(gt=0)]
+    catchment_spacing: Annotated[float, Field(gt=0)]
+    """The catchment map's grid: positions this far apart, centred in the arena ..."""
+    catchment_headings: Annotated[int, Field(ge=1)]
+    """... each at this many headings, evenly spaced from 0 deg (+x)."""
+
+
+class StabilityParams(Strict):
+    """A trial's last training episodes judged: a test that a trial learning early can pass."""
+
+    window: Steps
+    """The last this many training episodes."""
+    home_share: Annotated[float, Field(ge=0, le=1)]
+    """Stable: at least this share of them reached home ..."""
+    steps_ratio: Annotated[float, Field(gt=0)]
+    """... in at most this many times the planner's shortest path on average."""
+
+
+class EvaluateParams(Strict):
+    """Section ``evaluate``: how a trained run is measured on the yardstick (no learning)."""
+
+    seed: int
+    """The final policy's action draws."""
     abduct_after: Steps
     """Steps from the training start before the robot is displaced."""
     max_episode_steps: Steps
-    success_radius: Annotated[float, Field(gt=0)]
-    success_heading_deg: Annotated[float, Field(gt=0)]
-    start_clearance: Annotated[float, Field(ge=0)]
-    """Extra room between a start's robot footprint and any wall or object."""
-    planner_radius: Annotated[float, Field(gt=0)]
-    planner_heading_deg: Annotated[float, Field(gt=0)]
     policies: Annotated[list[Literal["greedy", "final"]], Field(min_length=1)]
+    catchment_trials: Annotated[int, Field(ge=1)] | None
+    """The greedy policy of this many trials, the first ones, runs the catchment grid (all of
+    a run with fewer; None: every trial)."""
+    distance_edges: list[Annotated[float, Field(gt=0)]]
+    """Success against the start's distance to the home point, in bins split at these (m)."""
+    confidence: Annotated[float, Field(gt=0, lt=1)]
+    """Level of every interval over trials (homing/experiment/stats.py)."""
+    resamples: Annotated[int, Field(ge=100)]
+    """Bootstrap resamples per interval."""
+    stability: StabilityParams
+
+    @model_validator(mode="after")
+    def _increasing(self) -> EvaluateParams:
+        e = self.distance_edges
+        if any(b <= a for a, b in zip(e, e[1:], strict=False)):
+            raise ValueError("distance_edges: must be increasing")
+        return self
 
 
 class AblationParams(Strict):
@@ -141,6 +191,10 @@ class AnalyzeParams(Strict):
     animation_frames: Steps
     """About this many frames in learning.gif, shared by its episodes (the GIF's size grows
     with them: the camera panel compresses poorly)."""
+    compare: dict[str, str]
+    """Other runs measured on the yardstick, shown beside the train stage's in the report:
+    label → the metrics JSON that ``pipeline/evaluate.py`` wrote for that run (README,
+    "Measuring another run"). A listed file that is missing is named as such in the report."""
 
 
 def _merge(base: dict, over: dict) -> dict:
@@ -165,6 +219,7 @@ class Params(Strict):
     termination: TerminationConfig
     paper: Overrides
     train: TrainParams
+    heldout: HeldoutParams
     evaluate: EvaluateParams
     ablation: AblationParams
     analyze: AnalyzeParams

@@ -140,18 +140,34 @@ train:                             # section V: 8 trials x 500 episodes from the
   workers: 2                       # trials run in this many processes at once
   log: {jpeg_quality: 75, phi_dtype: float16}
 
-evaluate:                          # ours: the paper reports no evaluation protocol
-  seed: 2008
-  starts: 50                       # other start poses, one per cell of a grid over the arena
-  abductions: 10                   # episodes displaced mid-way (section VI's abduction claim)
-  abduct_after: 20                 # steps from the training start before the displacement
-  max_episode_steps: 300           # about 5x the shortest path from the training start
-  success_radius: 0.15             # success: the JDM terminated AND the robot is within this
-  success_heading_deg: 30.0        #   and this of a stored-view pose (= calibrate near_*)
+heldout:                           # ours: the yardstick every run is measured on (data/heldout/)
+  seed: 2008                       # its own seed: no train, ablation or evaluate setting moves a start
+  starts: 100                      # held-out start poses, stratified over the free space and headings
+  cell_size: 0.2                   # spatial strata: cells of 20 cm, starts in proportion to free area
+  heading_strata: 4                # and four heading sectors, n/4 starts each
+  abductions: 10                   # poses the robot is displaced to mid-way (section VI's abduction claim)
   start_clearance: 0.02
+  success_radius: 0.15             # success: the JDM terminated AND the robot is within this
+  success_heading_deg: 30.0        #   and this of a stored-view pose (= calibrate near_*); no start
+                                   #   lies within success_radius of a stored view
   planner_radius: 0.03             # shortest paths end within this and planner_heading_deg
   planner_heading_deg: 15.0        #   of a stored-view pose
+  catchment_spacing: 0.15          # the catchment map's grid: 15 cm apart, centred in the arena,
+  catchment_headings: 4            #   four headings each (docs/notebook.md measures its cost)
+
+evaluate:                          # ours: the paper reports no evaluation protocol
+  seed: 2008                       # the final policy's action draws
+  abduct_after: 20                 # steps from the training start before the displacement
+  max_episode_steps: 300           # about 5x the shortest path from the training start
   policies: [greedy, final]
+  catchment_trials: 4              # the first 4 trials' greedy policy runs the catchment grid (null: all)
+  distance_edges: [0.3, 0.5, 0.7, 0.9]   # success against the start's distance to home, split here (m)
+  confidence: 0.95                 # every interval over trials (BCa bootstrap, homing/experiment/stats.py)
+  resamples: 10000
+  stability:                       # a trial's last training episodes (the old convergence test is
+    window: 50                     #   reported beside it)
+    home_share: 0.9                # stable: at least 90 % of them reach home,
+    steps_ratio: 2.0               #   on average in at most 2x the shortest path
 
 ablation:                          # ours, the paper, and ours with one change off (smaller budget)
   seeds: [100, 101, 102]           # 3 trials per variant
@@ -179,3 +195,4 @@ analyze:
   smooth: 10                       # moving mean over this many episodes in Fig. 5
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
   animation_frames: 64             # about this many frames in all (~1.7 MB; docs/notebook.md)
+  compare: {}                      # other runs on the yardstick: label -> their evaluate metrics JSON
