@@ -43,7 +43,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     out.add_argument(
         "--spawn", action="store_true", help="open the native viewer (needs a display)"
     )
-    out.add_argument("--serve", action="store_true", help="serve a web viewer on localhost")
+    out.add_argument(
+        "--serve", action="store_true", help="serve a web viewer on 127.0.0.1 (homing replay's)"
+    )
     p.add_argument("--web-port", type=int, default=9090, help="web viewer port for --serve")
     p.add_argument(
         "--log", type=Path, metavar="DIR", help="where the MCAP log goes (default: a temp dir)"
@@ -93,25 +95,14 @@ def run(args: argparse.Namespace) -> int:
         f"{said}{' (the start is inside the success region)' if start_home else ''}; log {path}",
         file=sys.stderr,
     )
-    from homing.records import read_episode
-    from homing.records.replay import replay  # rerun is slow to import; only when needed
+    # The episode is a log like any other: `homing replay` shows it (its serving is loopback
+    # only and its --save atomic).
+    from homing.cli import main as homing_main
 
-    rec, link = replay(
-        read_episode(path, jpeg=True), save=args.save, serve=args.serve, web_port=args.web_port
-    )
-    if args.save is not None:
-        print(f"wrote {args.save}", file=sys.stderr)
-    elif args.serve:
-        import time
-
-        print(f"web viewer: open {link} (Ctrl-C to stop)", file=sys.stderr)
-        try:
-            while True:
-                time.sleep(3600)
-        except KeyboardInterrupt:
-            pass
-    del rec
-    return 0
+    viewer = ["--save", str(args.save)] if args.save is not None else []
+    if args.serve:
+        viewer = ["--serve", "--web-port", str(args.web_port)]
+    return homing_main(["replay", str(path), *viewer])
 
 
 def probe(
