@@ -63,6 +63,7 @@ stages:
       - agent
       - reward
       - termination
+      - starts
       - paper
       - train
     outs:
@@ -121,6 +122,7 @@ stages:
       - agent
       - reward
       - termination
+      - starts
       - paper
       - train
       - heldout
@@ -158,6 +160,7 @@ stages:
       - agent
       - reward
       - termination
+      - starts
       - paper
       - ablation
       - train.episodes
@@ -197,9 +200,11 @@ stages:
       - agent
       - reward
       - termination
+      - starts
       - paper
       - train
       - heldout
+      - evaluate
       - analyze
     outs:
       - data/figures:

@@ -83,9 +83,14 @@ def test_the_metrics_carry_intervals_and_the_stability_of_each_trial(project):
         assert e[policy]["episodes"] == 2 * (1 + 3 + 1)
     s = e["stability"]
     assert set(s["trials"]) == {"0", "1"} and s["window"] == 50
-    for t in s["trials"].values():
-        assert t["window"] == 3  # a trial of 3 episodes: its whole run
-        assert 0 <= t["home_share"] <= 1
+    for k, t in s["trials"].items():
+        rows = read_tsv(project / f"data/train/trials/trial_{int(k):02d}/episodes.tsv")
+        from_start = [r for r in rows if r["from_training_start"]]
+        assert t["window"] == len(from_start) <= 3  # its episodes from the training start
+        if not from_start:
+            assert t["home_share"] is None and not t["stable"]
+            continue
+        assert t["home_share"] == sum(r["reached_home"] for r in from_start) / len(from_start)
         assert t["stable"] == (
             t["home_share"] >= 0.9 and t["steps_ratio"] is not None and t["steps_ratio"] <= 2
         )

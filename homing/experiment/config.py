@@ -1,7 +1,7 @@
 """params.yaml as one typed model: each section one type, validated once at a stage's start.
 
-``agent``, ``reward`` and ``termination`` hold *our* configuration (the default run); the
-``paper`` section holds the overrides that turn it into the paper exactly as written. A
+``agent``, ``reward``, ``termination`` and ``starts`` hold *our* configuration (the default
+run); the ``paper`` section holds the overrides that turn it into the paper exactly as written. A
 variant (``ours``, ``paper``, or an ablation's) is ours with a set of overrides applied. The
 library types (``SarsaConfig``, ``RewardConfig``, ``FeaturesConfig``, ``WorldConfig``, ...) are
 the sections themselves; the stage sections below are all ours, so every value is required.
@@ -10,13 +10,15 @@ the sections themselves; the stage sections below are all ours, so every value i
 from __future__ import annotations
 
 import copy
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from homing.errors import ParamsError
 from homing.experiment.calibrate import CalibrateConfig
+from homing.experiment.starts import StartsConfig
 from homing.learner import SarsaConfig
 from homing.params import Strict, read_params, validate
 from homing.sim.config import WorldConfig
@@ -48,6 +50,7 @@ class Variant(Strict):
     agent: SarsaConfig
     reward: RewardConfig
     termination: TerminationConfig
+    starts: StartsConfig
 
     def recorded(self) -> dict[str, Any]:
         """As params.yaml spells it (the runs' fingerprints and the logs' params record)."""
@@ -55,6 +58,7 @@ class Variant(Strict):
             "agent": self.agent.recorded(),
             "reward": self.reward.model_dump(),
             "termination": self.termination.model_dump(),
+            "starts": self.starts.model_dump(),
         }
 
 
@@ -66,6 +70,7 @@ class Overrides(Strict):
     agent: dict[str, Any] = {}
     reward: dict[str, Any] = {}
     termination: dict[str, Any] = {}
+    starts: dict[str, Any] = {}
 
     def changes(self) -> dict[str, dict[str, Any]]:
         return {k: v for k, v in self.model_dump(exclude={"preset"}).items() if v}
@@ -181,6 +186,30 @@ class AblationParams(Strict):
     log: LogParams
 
 
+class ExecutorParams(Strict):
+    """Section ``executor``: where trials and evaluations run. No result depends on it (the
+    same seeds give the same bytes under either backend), so no run records it and no stage
+    reruns when it changes. README, "Running on a cluster", says what a cluster needs."""
+
+    backend: Literal["processes", "ray"]
+    """'processes': ``workers`` spawned processes here, no Ray; 'ray': one Ray task each."""
+    address: str | None
+    """A running Ray cluster's head, as host:port; None: the address in RAY_ADDRESS if set,
+    else a Ray started here for the stage with ``workers`` CPUs."""
+    max_retries: Annotated[int, Field(ge=0, le=100)]
+    """Ray: a task whose worker or node died runs again up to this often (a trial resumes from
+    its last checkpoint, an evaluation starts over)."""
+    dashboard: bool
+    """Ray started here: serve its dashboard on 127.0.0.1 (needs ``ray[default]``)."""
+
+    @field_validator("address")
+    @classmethod
+    def _host_port(cls, value: str | None) -> str | None:
+        if value is not None and not re.fullmatch(r"[^\s:/]+:\d{1,5}", value):
+            raise ValueError("the Ray head as host:port (e.g. 10.0.0.5:6379), or null")
+        return value
+
+
 class AnalyzeParams(Strict):
     """Section ``analyze``: how the figures are drawn."""
 
@@ -217,12 +246,14 @@ class Params(Strict):
     agent: SarsaConfig
     reward: RewardConfig
     termination: TerminationConfig
+    starts: StartsConfig
     paper: Overrides
     train: TrainParams
     heldout: HeldoutParams
     evaluate: EvaluateParams
     ablation: AblationParams
     analyze: AnalyzeParams
+    executor: ExecutorParams
 
     @classmethod
     def load(cls, path: str | Path = "params.yaml") -> Params:
@@ -250,7 +281,9 @@ class Params(Strict):
         return ["ours", "paper", *self.ablation.variants]
 
     def ours(self) -> Variant:
-        return Variant(agent=self.agent, reward=self.reward, termination=self.termination)
+        return Variant(
+            agent=self.agent, reward=self.reward, termination=self.termination, starts=self.starts
+        )
 
     def variant(self, name: str) -> Variant:
         """``ours``, ``paper`` (the section of that name), or an entry of ``ablation.variants``."""

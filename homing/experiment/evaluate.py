@@ -27,10 +27,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from homing.errors import HomingError
-from homing.experiment.config import EvaluateParams, HeldoutParams, LogParams, Variant
+from homing.experiment.config import EvaluateParams, HeldoutParams, LogParams, Params, Variant
 from homing.experiment.spec import RunSpec
 from homing.experiment.stats import interval
-from homing.sim.config import Pose2D, WorldConfig
+from homing.sim.config import Pose2D
 from homing.vision import FeaturesConfig
 
 if TYPE_CHECKING:
@@ -70,9 +70,9 @@ def checkpoint_path(run: Path, trial: int) -> Path:
     return trial_dir(run, trial) / CHECKPOINT
 
 
-def trained_run(path: Path, world: WorldConfig) -> TrainedRun:
+def trained_run(path: Path, params: Params) -> TrainedRun:
     """Read a run directory; one HomingError naming what is wrong (missing, partly trained,
-    another world)."""
+    another world than ``params``')."""
     from homing.experiment.build import thresholds_for
     from homing.params import validate
     from homing.records import find_episode, read_meta
@@ -95,9 +95,11 @@ def trained_run(path: Path, world: WorldConfig) -> TrainedRun:
     recorded = meta.params
     if "variant" not in recorded:
         raise HomingError(f"{meta.path}: its params record names no configuration")
-    variant = validate(Variant, recorded["variant"], "variant")
+    # A run recorded before the starts section trained every episode from the training start.
+    fixed = {**params.starts.model_dump(), "rule": "fixed"}
+    variant = validate(Variant, {"starts": fixed, **recorded["variant"]}, "variant")
     features = validate(FeaturesConfig, recorded["features"], "features")
-    here = world.model_dump(mode="json", exclude={"max_episode_steps"})
+    here = params.world.model_dump(mode="json", exclude={"max_episode_steps"})
     there = {k: v for k, v in recorded["world"].items() if k != "max_episode_steps"}
     if json.loads(json.dumps(here)) != there:
         key = next(k for k in here if here[k] != there.get(k))
@@ -229,10 +231,14 @@ class EvalSpec(RunSpec):
 
 def run_evaluation(spec: EvalSpec, progress=None) -> dict[str, list[dict]]:
     """Every policy × start, then the grid, of one trial; one row per episode of each."""
+    import shutil
+
     from homing.experiment.train import load_checkpoint
-    from homing.records import RunMeta, RunRecorder
+    from homing.records import RunMeta, RunRecorder, episode_path
 
     p, h = spec.evaluate, spec.heldout
+    for policy in p.policies if spec.starts else ():  # a retried job starts over (its logs)
+        shutil.rmtree(episode_path(spec.out / "logs" / policy, spec.trial, 0).parent, True)
     x = spec.experiment(spec.episodes_trained, 0, learn_sigma=False)
     load_checkpoint(Path(spec.checkpoint), x.agent, x.vision)  # θ, centring and σ as trained
     final_epsilon = x.agent.episode_epsilon  # the ε of the last trained episode
@@ -416,13 +422,19 @@ def stability(run: TrainedRun, shortest_steps: int, p: EvaluateParams) -> dict:
     stable if both meet ``stability``. Beside it the convergence test of section V-C as this
     project reads it (last-window mean steps at most a third of the first window's), which a
     trial that finds home within its first window cannot pass."""
+    from homing.experiment.summary import from_training_start
     from homing.experiment.train import EPISODES_TSV, read_tsv, trial_dir
 
     s = p.stability
     per = {}
     for k in run.trials:
-        rows = read_tsv(trial_dir(run.path, k) / EPISODES_TSV)
+        # Only the episodes that began at the training start compare with its shortest path.
+        rows = from_training_start(read_tsv(trial_dir(run.path, k) / EPISODES_TSV))
         w = min(s.window, len(rows))
+        if w == 0:  # exploring starts only: no episode to judge
+            per[str(k)] = {"window": 0, "home_share": None, "mean_steps_home": None}
+            per[str(k)] |= {"steps_ratio": None, "stable": False, "converged_old_test": False}
+            continue
         last, first = rows[-w:], rows[:w]
         home = [r for r in last if r["reached_home"]]
         steps = float(np.mean([r["steps"] for r in home])) if home else None
@@ -486,7 +498,7 @@ def evaluate(inputs: Inputs, yardstick_path: Path, run_dir: Path, out: Path) -> 
     p, h, world = params.evaluate, params.heldout, params.world
     judge_views = view_poses(inputs.views)  # every stored view
     yardstick = heldout.load(yardstick_path, world, judge_views, h)
-    run = trained_run(run_dir, world)
+    run = trained_run(run_dir, params)
     chosen = run.trials[: p.catchment_trials]  # None: every trial
     if out.exists():  # a fresh evaluation: stale logs would mix with the new ones
         shutil.rmtree(out)
@@ -527,7 +539,15 @@ def evaluate(inputs: Inputs, yardstick_path: Path, run_dir: Path, out: Path) -> 
         for chunk in chunks
     ]
     total = len(run.trials) * len(starts) * len(p.policies) + len(chosen) * len(grid)
-    results = run_parallel(run_evaluation, specs, params.train.workers, "evaluate episodes", total)
+    results = run_parallel(
+        run_evaluation,
+        specs,
+        params.train.workers,
+        "evaluate episodes",
+        total,
+        0,
+        params.executor,
+    )
     rows = [r for res in results for r in res["episodes"]]
     catch = [r for res in results for r in res["catchment"]]
     summary = summarise(rows, run.trials, p)

@@ -14,13 +14,13 @@ import math
 import os
 import shutil
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from homing.experiment.config import LogParams, Variant
+from homing.experiment.config import ExecutorParams, LogParams, Variant
 from homing.experiment.parallel import run_parallel
 from homing.experiment.spec import RunSpec
 from homing.records.meta import params_hash
@@ -38,6 +38,8 @@ class TrialSpec(RunSpec):
 
     seed: int
     episodes: int
+    near: tuple[float, float]
+    """The termination region (calibrate's near radius, heading): no start is drawn inside."""
 
 
 @dataclass(frozen=True)
@@ -60,8 +62,15 @@ def prepare_trials(
     recorded = inputs.recorded(variant, **record)
     resumed = prepare_run_dir(out, params_hash(recorded))
     fields = inputs.run_fields(variant, out, recorded, log, budget.max_episode_steps)
+    near = inputs.thresholds["near"]
     specs = [
-        TrialSpec(trial=k, seed=seed, episodes=budget.episodes, **fields)
+        TrialSpec(
+            trial=k,
+            seed=seed,
+            episodes=budget.episodes,
+            near=(near["radius_m"], near["heading_deg"]),
+            **fields,
+        )
         for k, seed in enumerate(budget.seeds)
     ]
     return specs, resumed
@@ -136,13 +145,23 @@ def load_checkpoint(path: Path, agent, vision) -> tuple[list[dict], int]:
 
 
 def episode_row(
-    trial: int, stats, sigma: dict, first: np.ndarray, last: np.ndarray, path: float, home: float
+    trial: int,
+    stats,
+    sigma: dict,
+    first: np.ndarray,
+    last: np.ndarray,
+    path: float,
+    home: float,
+    from_training_start: bool,
 ) -> dict:
     """One line of per-episode metrics (Fig. 5, Fig. 6 a–c), with ground-truth outcome."""
     s = stats.as_dict()
     row = {
         "trial": trial,
         "episode": stats.episode,
+        "from_training_start": int(from_training_start),
+        "start_x": float(first[0]),
+        "start_y": float(first[1]),
         "steps": stats.steps,
         "return": stats.episode_return,
         "reached_home": int(stats.terminated),
@@ -165,6 +184,7 @@ def run_trial(
 ) -> list[dict]:
     """Train one trial (resuming from its checkpoint if there is one); returns its metrics rows."""
     # Imports here: worker processes import SAPIEN only after their environment is set.
+    from homing.experiment.starts import StartSampler
     from homing.experiment.task import step_record
     from homing.records import RunMeta, RunRecorder, episode_path
 
@@ -178,7 +198,8 @@ def run_trial(
         step_period=world.actions.control_period,
     )
     logs = Path(spec.out) / "logs"
-    recorder = RunRecorder(logs, run_meta, **spec.log.model_dump())
+    fixed_recorder = RunRecorder(logs, run_meta, **spec.log.model_dump())
+    starts = StartSampler(spec.variant.starts, world, views, spec.near, spec.seed)
 
     # ---- resume from the last finished episode -----------------------------------------
     tdir = trial_dir(spec.out, spec.trial)
@@ -194,7 +215,14 @@ def run_trial(
     for episode in range(start, spec.episodes):
         # Gymnasium's contract: seed once, at the first reset (the start is fixed, so a
         # resumed trial's first reset draws nothing the uninterrupted one would not).
-        obs, info = env.reset(seed=spec.seed if episode == start else None)
+        pose = starts.pose(episode, agent.arrivals)
+        if pose != starts.fixed:  # the episode's log draws its own start on the map
+            arena = {**x.arena, "start": dict(zip(("x", "y", "yaw"), pose, strict=True))}
+            recorder = RunRecorder(logs, replace(run_meta, arena=arena), **spec.log.model_dump())
+        else:
+            recorder = fixed_recorder
+        seed = spec.seed if episode == start else None
+        obs, info = env.reset(seed=seed, options={"pose": pose})
         m = info["measures"]
         out = agent.begin_episode(m.phi)
         alpha, epsilon = agent.alpha, agent.epsilon
@@ -225,7 +253,9 @@ def run_trial(
         length = float(np.hypot(*np.diff(xy[:, :2], axis=0).T).sum())
         last = xy[-1]
         d = min(math.hypot(last[0] - v.x, last[1] - v.y) for v in views)
-        rows.append(episode_row(spec.trial, stats, vision.sigma_stats(), xy[0], last, length, d))
+        sigma = vision.sigma_stats()
+        fixed = pose == starts.fixed
+        rows.append(episode_row(spec.trial, stats, sigma, xy[0], last, length, d, fixed))
         save_checkpoint(tdir / CHECKPOINT, agent, vision, rows, episode + 1)
         write_tsv(tdir / EPISODES_TSV, rows)
         if progress:
@@ -266,11 +296,16 @@ def remove_stale_runs(root: Path, keep: list[str]) -> list[Path]:
     return stale
 
 
-def run_trials(specs: list[TrialSpec], workers: int, desc: str = "train") -> dict[int, list[dict]]:
-    """Run trials in ``workers`` processes (in this process if 1), with progress bars."""
+def run_trials(
+    specs: list[TrialSpec],
+    workers: int,
+    desc: str = "train",
+    executor: ExecutorParams | None = None,
+) -> dict[int, list[dict]]:
+    """Run trials in ``workers`` processes (in this process if 1) or on Ray, with progress bars."""
     total = sum(s.episodes for s in specs)
     done = sum(episodes_done(trial_dir(s.out, s.trial) / CHECKPOINT) for s in specs)
-    results = run_parallel(run_trial, specs, workers, desc, total, done)
+    results = run_parallel(run_trial, specs, workers, desc, total, done, executor)
     return {s.trial: r for s, r in zip(specs, results, strict=True)}
 
 
@@ -298,7 +333,7 @@ def train(inputs: Inputs, out: Path) -> TrainResult:
     variant = inputs.params.trained()
     budget = Budget(p.seeds, p.episodes, p.max_episode_steps)
     specs, resumed = prepare_trials(inputs, variant, budget, out, p.log, train=p.model_dump())
-    per_trial = run_trials(specs, p.workers, desc=f"train[{p.config}]")
+    per_trial = run_trials(specs, p.workers, f"train[{p.config}]", inputs.params.executor)
 
     world, near = inputs.params.world, inputs.thresholds["near"]
     start, views = (world.start.x, world.start.y, world.start.yaw), inputs.view_poses(variant)

@@ -10,6 +10,7 @@ import hashlib
 import importlib.metadata
 import json
 import math
+import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,7 +19,14 @@ from typing import Any
 import numpy as np
 
 from homing.records.errors import RecordError
-from homing.records.schema import ACTIONS, META_ARENA, META_EPISODE, META_RUN, SCHEMA_VERSION
+from homing.records.schema import (
+    ACTIONS,
+    META_ARENA,
+    META_EPISODE,
+    META_RUN,
+    READABLE_VERSIONS,
+    SCHEMA_VERSION,
+)
 
 
 def _plain(obj: Any) -> Any:
@@ -54,6 +62,36 @@ def canonical_json(obj: Any) -> str:
 def params_hash(params: Mapping[str, Any]) -> str:
     """sha256 hex digest of the canonical JSON of ``params``."""
     return hashlib.sha256(canonical_json(params).encode()).hexdigest()
+
+
+SEAL = "crc32"
+"""Key of a metadata record's own CRC: metadata records sit outside the CRC'd chunks, and a
+reader recovering a damaged file stops before the data section's CRC can speak for them."""
+
+
+def _record_crc(record: Mapping[str, str]) -> str:
+    body = {k: v for k, v in record.items() if k != SEAL}
+    return f"{zlib.crc32(canonical_json(body).encode()):08x}"
+
+
+def seal(record: Mapping[str, str]) -> dict[str, str]:
+    """``record`` with its CRC added (what the writer stores)."""
+    return {**record, SEAL: _record_crc(record)}
+
+
+def seal_holds(record: Mapping[str, str], required: bool) -> bool:
+    """False when a record's bytes changed since it was sealed, or (``required``: a log of
+    schema version 2 on) when it has no seal."""
+    if SEAL not in record:
+        return not required
+    return record[SEAL] == _record_crc(record)
+
+
+def seal_required(name: str, record: Mapping[str, str], run: Mapping[str, str] | None) -> bool:
+    """Whether a record must be sealed: all but those of schema version 1 logs."""
+    if name == META_RUN:
+        return record.get("schema_version") != "1"
+    return run is None or run.get("schema_version") != "1"
 
 
 def project_version() -> str:
@@ -130,11 +168,51 @@ class EpisodeMeta:
 
 
 def decode_meta(path: Path, records: Mapping[str, Mapping[str, str]]) -> EpisodeMeta:
-    """Build EpisodeMeta from ``{record name: data}``; missing run record → RecordError."""
+    """Build EpisodeMeta from ``{record name: data}``; a missing, damaged or newer record
+    raises one RecordError."""
     run = records.get(META_RUN)
     if run is None:
-        raise RecordError(f"{path}: MCAP file without a '{META_RUN}' record; not a homing log")
-    arena = records.get(META_ARENA, {}).get("layout")
+        raise RecordError(
+            f"{path}: MCAP file without a '{META_RUN}' record: not a homing episode log "
+            "(if it is one, its metadata is damaged: re-run the stage that wrote it)"
+        )
+    version = run.get("schema_version")
+    if version not in READABLE_VERSIONS:
+        raise RecordError(
+            f"{path}: log schema version {version!r}, but this homing reads versions "
+            f"{', '.join(READABLE_VERSIONS)} (the log was written by homing "
+            f"{run.get('version', 'unknown')}); replay it with that version, or re-run the "
+            "stage that wrote it"
+        )
+    try:
+        return _decode(path, run, records)
+    except (KeyError, ValueError, TypeError, AttributeError) as err:
+        # The file's CRCs passed (or recovery skipped them): the writer's record is not ours.
+        field_name = err.args[0] if isinstance(err, KeyError) else type(err).__name__
+        raise RecordError(
+            f"{path}: its '{META_RUN}' metadata is malformed ({field_name}); re-run the stage "
+            "that wrote it"
+        ) from None
+
+
+def _decode(
+    path: Path, run: Mapping[str, str], records: Mapping[str, Mapping[str, str]]
+) -> EpisodeMeta:
+    params_text = run.get("params", "{}")
+    stored_hash = run.get("params_sha256", "")
+    if stored_hash and hashlib.sha256(params_text.encode()).hexdigest() != stored_hash:
+        raise RecordError(
+            f"{path}: its params do not match their recorded sha256 (damaged metadata); "
+            "re-run the stage that wrote it"
+        )
+    params = json.loads(params_text)
+    actions = tuple(json.loads(run.get("actions", json.dumps(ACTIONS))))
+    arena_text = records.get(META_ARENA, {}).get("layout")
+    arena = json.loads(arena_text) if arena_text else None
+    if not isinstance(params, dict) or not all(isinstance(a, str) for a in actions):
+        raise ValueError("params or actions")
+    if arena is not None and not isinstance(arena, dict):
+        raise ValueError("arena")
     ep = records.get(META_EPISODE)
 
     def opt(key: str, conv: Any) -> Any:
@@ -148,16 +226,16 @@ def decode_meta(path: Path, records: Mapping[str, Mapping[str, str]]) -> Episode
         episode=int(run["episode"]),
         seed=int(run["seed"]),
         version=run.get("version", "unknown"),
-        params=json.loads(run.get("params", "{}")),
-        params_sha256=run.get("params_sha256", ""),
-        actions=tuple(json.loads(run.get("actions", json.dumps(ACTIONS)))),
+        params=params,
+        params_sha256=stored_hash,
+        actions=actions,
         step_period=float(run.get("step_period", 1.0)),
-        arena=json.loads(arena) if arena else None,
+        arena=arena,
         complete=complete,
         steps=opt("steps", int),
         episode_return=opt("return", float),
         terminated=opt("terminated", lambda s: s == "true"),
         truncated=opt("truncated", lambda s: s == "true"),
         reason=reason,
-        raw={k: dict(v) for k, v in records.items()},
+        raw={k: {f: v for f, v in r.items() if f != SEAL} for k, r in records.items()},
     )

@@ -23,7 +23,7 @@ from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import register_schema
 
 from homing.records.errors import RecordError
-from homing.records.meta import RunMeta, canonical_json, check_arena, project_version
+from homing.records.meta import RunMeta, canonical_json, check_arena, project_version, seal
 from homing.records.schema import (
     FRAME_CAMERA,
     FRAME_WORLD,
@@ -37,6 +37,7 @@ from homing.records.schema import (
     TOPIC_STEP,
     Step,
 )
+from homing.vision.reward import RewardParts
 
 JPEG_QUALITY = 75
 """Default JPEG quality; chosen from benchmarks/bench_records.py (see docs/records.md)."""
@@ -44,17 +45,6 @@ PHI_DTYPE = "float16"
 """Default storage dtype of φ; chosen from the benchmark (see docs/records.md)."""
 CHUNK_SIZE = 128 * 1024
 """Uncompressed bytes per zstd chunk: a SIGKILL loses at most this much (~30 steps)."""
-
-
-@dataclass(frozen=True, slots=True)
-class Reward:
-    """The reward r and its parts (paper eq. 12; punishment: section IV-J)."""
-
-    cost: float
-    delta_jdm: float
-    position: float
-    punishment: float
-    total: float
 
 
 @dataclass(slots=True)
@@ -65,8 +55,8 @@ class StepRecord:
     phi: np.ndarray
     """Feature vector φ (n,), any float dtype; stored as the writer's ``phi_dtype``."""
     action: int
-    reward: Reward | Mapping[str, float] | Any
-    """The parts cost, delta_jdm, position, punishment, total (as a Reward, dict or object)."""
+    reward: RewardParts | Mapping[str, float] | Any
+    """The parts cost, delta_jdm, position, punishment, total (a RewardParts, dict or object)."""
     jdm: np.ndarray
     """JDM per stored view and channel, (m, 3)."""
     q: np.ndarray
@@ -84,13 +74,13 @@ class StepRecord:
     """Mean JDM per stored view (m,); computed from ``jdm`` when None (eq. 10)."""
 
 
-def _reward(r: Any) -> Reward:
-    """A Reward from a Reward, a mapping, or anything with the part attributes."""
-    if isinstance(r, Reward):
+def _reward(r: Any) -> RewardParts:
+    """The reward's parts from a RewardParts, a mapping, or anything with the part attributes."""
+    if isinstance(r, RewardParts):
         return r
     if isinstance(r, Mapping):
-        return Reward(**{p: float(r[p]) for p in REWARD_PARTS})
-    return Reward(**{p: float(getattr(r, p)) for p in REWARD_PARTS})
+        return RewardParts(**{p: float(r[p]) for p in REWARD_PARTS})
+    return RewardParts(**{p: float(getattr(r, p)) for p in REWARD_PARTS})
 
 
 def episode_path(root: str | Path, trial: int, episode: int) -> Path:
@@ -175,14 +165,21 @@ class EpisodeWriter:
     # -- set-up --------------------------------------------------------------------------
 
     def _start(self, chunk_size: int) -> None:
-        w = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        # Chunk and summary CRCs are on by default; the data section's CRC also covers the
+        # metadata records outside chunks, so the reader can tell any changed byte.
+        w = Writer(
+            self._file,
+            chunk_size=chunk_size,
+            compression=CompressionType.ZSTD,
+            enable_data_crcs=True,
+        )
         w.start(profile="", library=f"homing.records/{project_version()}")
         run = self.meta.run_record(self.trial, self.episode)
         run.update(jpeg_quality=str(self.jpeg_quality), phi_dtype=self._phi_np.name)
         # Metadata goes straight to the file (not into a chunk), so even a torn file has it.
-        w.add_metadata(META_RUN, run)
+        w.add_metadata(META_RUN, seal(run))
         if self.meta.arena is not None:
-            w.add_metadata(META_ARENA, {"layout": canonical_json(self.meta.arena)})
+            w.add_metadata(META_ARENA, seal({"layout": canonical_json(self.meta.arena)}))
         # Channel metadata carries trial/episode onto every message; sequence carries step.
         ids = {"trial": str(self.trial), "episode": str(self.episode)}
         self._ch_image = w.register_channel(
@@ -302,7 +299,7 @@ class EpisodeWriter:
             }
             if reason:
                 summary["reason"] = reason.replace("\n", " ")[:500]
-            self._w.add_metadata(META_EPISODE, summary)
+            self._w.add_metadata(META_EPISODE, seal(summary))
             self._w.finish()
             self._file.flush()
             if self._fsync:
