@@ -204,6 +204,7 @@ stages:
       - paper
       - train
       - heldout
+      - evaluate
       - analyze
     outs:
       - data/figures:

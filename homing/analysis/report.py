@@ -112,9 +112,10 @@ def render(
         f"| all 8 trials converged (section V-C) | {train['converged_trials']}/{n} trials converged "
         f"(mean steps of the last {w} episodes at most a third of the first {w}); "
         f"{stab['stable_trials']}/{n} stable (at least {_pct(stab['home_share_target'])} of the last {sw} "
-        f"episodes home, in at most {stab['steps_ratio_target']:g}× the shortest path) |",
+        f"episodes from the training start home, in at most {stab['steps_ratio_target']:g}× the shortest path) |",
         f"| steps fall exponentially over episodes (Fig. 5b) | mean steps {first:.0f} in the first {w} "
-        f"episodes → {last:.0f} in the last {w} ({last / sp:.2f}× the shortest path of {sp} steps) |",
+        f"episodes → {last:.0f} in the last {w} ({_ci(meta.get('last_over_shortest'), False)}× the shortest "
+        f"path of {sp} steps) |",
         f"| the robot learns to reach home from the training start | final policy: "
         f"{f.get('training_start_successes', '–')}/{n} trials; greedy: {g.get('training_start_successes', '–')}/{n} |",
         f"| … from any location, home hidden or not (section V) | from {held_n} held-out starts: final policy "
@@ -141,7 +142,8 @@ def render(
         f"| the final policy reaches home from the training start in at least 7 of 8 trials | "
         f"{f.get('training_start_successes', '–')}/{n} (greedy {g.get('training_start_successes', '–')}/{n}) | "
         f"{_yes(f.get('training_start_successes', 0) >= math.ceil(7 * n / 8))} |",
-        f"| last {w} episodes at most 2× the shortest path | {last / sp:.2f}× | {_yes(last / sp <= 2)} |",
+        f"| last {w} episodes at most 2× the shortest path | {_ci(meta.get('last_over_shortest'), False)}× | "
+        f"{_yes(last / sp <= 2)} |",
     ]
     lines += _yardstick_targets(g, catch, descent, stab, n)
     lines += [
@@ -175,7 +177,7 @@ def render(
         "![Fig. 6 d-f](figures/fig6_routes.png)",
         "",
         f"Per trial: the old convergence test (the first {w} episodes' mean steps against the last {w}'s), "
-        f"and the stability measure: of the last {sw} episodes, the share home and their mean steps "
+        f"and the stability measure: of the last {sw} episodes from the training start, the share home and their mean steps "
         f"against the shortest path of {stab['shortest_path_steps']} steps (stable: at least "
         f"{_pct(stab['home_share_target'])}, at most {stab['steps_ratio_target']:g}×).",
         "",
@@ -237,7 +239,7 @@ def _yardstick_targets(
         f"{_yes(gh.get('false_terminations', 1) == 0)} |",
         f"| catchment: greedy gets home from at least {_pct(t['catchment'])} of the grid's poses{bar} | "
         f"{_ci(share) if catch else 'not run'} | {_short(share['mean'] if share else None, t['catchment'])} |",
-        f"| every trial stable (its last {stab['window']} training episodes) | {stab['stable_trials']}/{n} | "
+        f"| every trial stable (its last {stab['window']} training episodes from the training start) | {stab['stable_trials']}/{n} | "
         f"{_yes(stab['stable_trials'] == n)} |",
     ]
     return rows

@@ -16,6 +16,7 @@ from homing.errors import HomingError
 from homing.experiment.build import calibrated_for
 from homing.experiment.catchment import descent_catchment
 from homing.experiment.config import Params
+from homing.experiment.stats import interval
 from homing.experiment.summary import from_training_start
 from homing.experiment.train import EPISODES_TSV, read_tsv, trial_dir
 from homing.records import find_episode, read_episode
@@ -103,6 +104,13 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
         "early_change": float(abs(sigma[k] - sigma[0]) / max(sigma[k], 1e-12)),
         "late_change": float(abs(sigma[-1] - sigma[k]) / max(sigma[k], 1e-12)),
     }
-    meta = {"rule": variant.termination.rule, "params_hash": params_sha256, "descent": descent}
+    p = params.evaluate
+    over = [t["last_mean_steps"] / shortest for t in train_metrics["trials"].values()]
+    meta = {
+        "rule": variant.termination.rule,
+        "params_hash": params_sha256,
+        "descent": descent,
+        "last_over_shortest": interval(over, p.confidence, p.resamples, p.seed).as_dict(),
+    }
     used = calibrated_for(variant, thresholds)  # a subset of the stored views has its own ψ, ψ′
     return render(train_metrics, evaluate_metrics, used, sigma_change, meta, compare)

@@ -41,12 +41,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     out = p.add_mutually_exclusive_group()
     out.add_argument("--save", type=Path, metavar="OUT.rrd", help="write a recording, no viewer")
     out.add_argument(
-        "--spawn", action="store_true", help="open the native viewer (needs a display)"
+        "--spawn", action="store_true", help="open the native viewer (the default; needs a display)"
     )
-    out.add_argument(
-        "--serve", action="store_true", help="serve a web viewer on 127.0.0.1 (homing replay's)"
-    )
-    p.add_argument("--web-port", type=int, default=9090, help="web viewer port for --serve")
+    out.add_argument("--serve", action="store_true", help="serve a web viewer on this machine")
+    p.add_argument("--web-port", type=int, help="web viewer port for --serve (replay's default)")
     p.add_argument(
         "--log", type=Path, metavar="DIR", help="where the MCAP log goes (default: a temp dir)"
     )
@@ -59,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     from homing.errors import HomingError
     from homing.experiment.config import Params
     from homing.experiment.evaluate import at_home, trained_run
-    from homing.records.cli_replay import _has_display
+    from homing.records import cli_replay
     from homing.sim.snapshots import load, view_poses
 
     x0, y0, yaw_deg = args.pose
@@ -68,9 +66,8 @@ def run(args: argparse.Namespace) -> int:
     problem = world.pose_problem(x0, y0)
     if problem:
         raise HomingError(f"--pose: {problem}; choose a pose on the free floor")
-    if args.save is None and not args.serve and not _has_display():
-        raise HomingError("no display for a viewer here; use --save OUT.rrd or --serve")
-    trained = trained_run(args.run, world)
+    replay_args = _replay_args(args)  # the viewer options refused now, not after the episode
+    trained = trained_run(args.run, params)
     if args.trial not in trained.trials:
         raise HomingError(
             f"--trial {args.trial}: {args.run} has trials {trained.trials[0]}..{trained.trials[-1]}"
@@ -95,14 +92,24 @@ def run(args: argparse.Namespace) -> int:
         f"{said}{' (the start is inside the success region)' if start_home else ''}; log {path}",
         file=sys.stderr,
     )
-    # The episode is a log like any other: `homing replay` shows it (its serving is loopback
-    # only and its --save atomic).
-    from homing.cli import main as homing_main
+    replay_args.path = path
+    return cli_replay.run(replay_args)  # the episode as `homing replay MCAP` shows it
 
-    viewer = ["--save", str(args.save)] if args.save is not None else []
-    if args.serve:
-        viewer = ["--serve", "--web-port", str(args.web_port)]
-    return homing_main(["replay", str(path), *viewer])
+
+def _replay_args(args: argparse.Namespace) -> argparse.Namespace:
+    """``homing replay`` options for the probe's viewer choice, checked (display, ports, the
+    --save path) before anything runs."""
+    from homing.cli import build_parser
+    from homing.records.cli_replay import check_args
+
+    argv = ["replay", "PROBE.mcap"]
+    if args.save is not None:
+        argv += ["--save", str(args.save)]
+    elif args.serve:
+        argv += ["--serve"] + (["--web-port", str(args.web_port)] if args.web_port else [])
+    replay = build_parser().parse_args(argv)
+    check_args(replay)
+    return replay
 
 
 def probe(
