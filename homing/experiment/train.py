@@ -256,8 +256,10 @@ def run_trial(
         sigma = vision.sigma_stats()
         fixed = pose == starts.fixed
         rows.append(episode_row(spec.trial, stats, sigma, xy[0], last, length, d, fixed))
-        save_checkpoint(tdir / CHECKPOINT, agent, vision, rows, episode + 1)
+        # The table first: a kill between the two repeats this episode from the checkpoint
+        # before it, and both files agree again; the other order left the table a row short.
         write_tsv(tdir / EPISODES_TSV, rows)
+        save_checkpoint(tdir / CHECKPOINT, agent, vision, rows, episode + 1)
         if progress:
             progress("episode", spec.trial, episode, stats.steps)
     env.close()
