@@ -178,17 +178,13 @@ def connect_ray(executor: ExecutorParams, workers: int) -> bool:
     if ray.is_initialized():
         return False
     address = ray_address(executor)
-    common: dict[str, Any] = {
-        "runtime_env": {"env_vars": WORKER_ENV},
-        "log_to_driver": True,
-        "configure_logging": True,
-    }
+    common: dict[str, Any] = {"runtime_env": {"env_vars": WORKER_ENV}}  # on every node
     if address is not None:
         check_reachable(address)
         if executor.dashboard:
             print(f"executor.dashboard: a cluster serves its own; not started for {address}")
-        # One attempt at the head, not twenty: a port that accepts but is no Ray head (or a
-        # proxy in the way) then fails in seconds, a silent one in under a minute.
+        # One attempt at the head, not twenty: a port that accepts connections but is no Ray
+        # head (or a proxy on the way to it) then fails in seconds, not minutes.
         previous = os.environ.get(GCS_WAIT)
         os.environ.setdefault(GCS_WAIT, "1")
         try:
