@@ -216,7 +216,8 @@ def run_trial(
         # Gymnasium's contract: seed once, at the first reset (the start is fixed, so a
         # resumed trial's first reset draws nothing the uninterrupted one would not).
         pose = starts.pose(episode, agent.arrivals)
-        if pose != starts.fixed:  # the episode's log draws its own start on the map
+        fixed = pose == starts.fixed
+        if not fixed:  # the episode's log draws its own start on the map
             arena = {**x.arena, "start": dict(zip(("x", "y", "yaw"), pose, strict=True))}
             recorder = RunRecorder(logs, replace(run_meta, arena=arena), **spec.log.model_dump())
         else:
@@ -254,7 +255,6 @@ def run_trial(
         last = xy[-1]
         d = min(math.hypot(last[0] - v.x, last[1] - v.y) for v in views)
         sigma = vision.sigma_stats()
-        fixed = pose == starts.fixed
         rows.append(episode_row(spec.trial, stats, sigma, xy[0], last, length, d, fixed))
         # The table first: a kill between the two repeats this episode from the checkpoint
         # before it, and both files agree again; the other order left the table a row short.
