@@ -31,12 +31,25 @@ def read_params(path: str | Path = "params.yaml") -> dict:
         raise ParamsError(
             f"{path}: no such params file; run from the project root or pass --params"
         )
+    fix = f"fix it (`git diff {path}` shows what changed)"
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        raise ParamsError(f"{path}: not valid YAML ({err})") from None
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ParamsError(f"{path}: not UTF-8 text (byte {err.start}); {fix}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = err.problem or err.context or "unreadable"
+        raise ParamsError(f"{path}: not valid YAML{where} ({problem}); {fix}") from None
+    except (yaml.YAMLError, ValueError, TypeError, RecursionError) as err:
+        # The YAML is well formed but a value cannot be built: a date such as 2026-13-45,
+        # an unhashable key, nesting too deep.
+        what = " ".join(str(err).split())[:160]
+        raise ParamsError(f"{path}: not valid YAML ({type(err).__name__}: {what}); {fix}") from None
     if not isinstance(data, dict):
-        raise ParamsError(f"{path}: expected a mapping of sections at the top level")
+        raise ParamsError(f"{path}: expected a mapping of sections at the top level; {fix}")
     return data
 
 

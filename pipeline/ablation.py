@@ -1,6 +1,5 @@
 """Stage `ablation`: ours, the paper as written, and ours with one change each (params)."""
 
-import json
 from pathlib import Path
 
 from homing.analysis.figures import ablation_bars
@@ -8,6 +7,9 @@ from homing.analysis.report import ablation_markdown
 from homing.errors import exit_on_error
 from homing.experiment.ablation import ablation
 from homing.experiment.inputs import Inputs, stage_parser
+from homing.experiment.summary import TrainMetrics
+from homing.experiment.train import writing_results
+from homing.files import read_json, write_json
 
 
 @exit_on_error
@@ -21,13 +23,14 @@ def main() -> None:
     args = parser.parse_args()
 
     inputs = Inputs.from_args(args)
-    shortest = json.loads(args.train_metrics.read_text())["shortest_path_steps"]
+    shortest = read_json(args.train_metrics, "train", TrainMetrics)["shortest_path_steps"]
     result = ablation(inputs, args.out, shortest)
 
-    args.metrics.parent.mkdir(parents=True, exist_ok=True)
-    args.metrics.write_text(json.dumps(result, indent=2) + "\n")
-    ablation_bars(result["variants"], shortest, args.figure)
-    args.report.write_text(ablation_markdown(result, args.figure.name))
+    with writing_results("ablation"):  # a full disk here: the trials are finished and kept
+        args.metrics.parent.mkdir(parents=True, exist_ok=True)
+        write_json(args.metrics, result)
+        ablation_bars(result["variants"], shortest, args.figure)
+        args.report.write_text(ablation_markdown(result, args.figure.name))
     for name, t in result["variants"].items():
         print(
             f"ablation[{name}]: {t['converged_trials']}/{t['n_trials']} converged, "

@@ -1,11 +1,11 @@
 """Stage `train`: the paper's experiment (section V), trials x episodes, every step logged."""
 
-import json
 from pathlib import Path
 
 from homing.errors import exit_on_error
 from homing.experiment.inputs import Inputs, stage_parser
-from homing.experiment.train import train, write_tsv
+from homing.experiment.train import train, write_tsv, writing_results
+from homing.files import write_json
 
 
 @exit_on_error
@@ -20,10 +20,11 @@ def main() -> None:
     result = train(inputs, args.out)
 
     m = result.metrics
-    args.metrics.parent.mkdir(parents=True, exist_ok=True)
-    args.metrics.write_text(json.dumps(m, indent=2) + "\n")
-    args.plots.parent.mkdir(parents=True, exist_ok=True)
-    write_tsv(args.plots, result.curves)
+    with writing_results("train"):  # a full disk here: the trials are finished and kept
+        args.metrics.parent.mkdir(parents=True, exist_ok=True)
+        write_json(args.metrics, m)
+        args.plots.parent.mkdir(parents=True, exist_ok=True)
+        write_tsv(args.plots, result.curves)
     print(
         f"train[{m['config']}]: {m['converged_trials']}/{m['n_trials']} trials converged, "
         f"last-50 mean {m['last_mean_steps']:.0f} steps "

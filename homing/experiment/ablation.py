@@ -9,16 +9,7 @@ from typing import Any
 from homing.experiment import summary
 from homing.experiment.config import describe, same_schedules
 from homing.experiment.inputs import Inputs
-from homing.experiment.parallel import run_parallel
-from homing.experiment.train import (
-    CHECKPOINT,
-    Budget,
-    episodes_done,
-    prepare_trials,
-    remove_stale_runs,
-    run_trial,
-    trial_dir,
-)
+from homing.experiment.train import Budget, prepare_trials, remove_stale_runs, train_trials
 
 
 def ablation(inputs: Inputs, out: Path, shortest_path_steps: int) -> dict[str, Any]:
@@ -33,13 +24,11 @@ def ablation(inputs: Inputs, out: Path, shortest_path_steps: int) -> dict[str, A
     for name in ab.variants:
         variant = same_schedules(params.variant(name), ab.episodes, params.train.episodes)
         trials, _ = prepare_trials(
-            inputs, variant, budget, out / name, ab.log, ablation=vars(budget)
+            inputs, variant, budget, out / name, ab.log, stage="ablation", ablation=vars(budget)
         )
         specs += trials
         names += [name] * len(trials)
-    done = sum(episodes_done(trial_dir(s.out, s.trial) / CHECKPOINT) for s in specs)
-    total = len(specs) * ab.episodes
-    results = run_parallel(run_trial, specs, ab.workers, "ablation episodes", total, done)
+    results = train_trials(specs, ab.workers, "ablation episodes")
 
     table = {}
     for name in ab.variants:

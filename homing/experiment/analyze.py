@@ -5,24 +5,92 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
+import pydantic
 
 from homing.analysis import figures
 from homing.analysis.animation import learning_animation
 from homing.analysis.calibration_figures import fig1_rotation, jdm_map
 from homing.analysis.report import render
-from homing.errors import HomingError
-from homing.experiment.build import calibrated_for
+from homing.experiment.build import calibrated_for, load_thresholds
+from homing.experiment.calibrate import check_calibrated
 from homing.experiment.config import Params
-from homing.experiment.train import EPISODES_TSV, read_tsv, trial_dir
+from homing.experiment.summary import TrainMetrics
+from homing.experiment.train import (
+    CHECKPOINT,
+    EPISODES_TSV,
+    read_checkpoint,
+    read_tsv,
+    trial_dir,
+    tsv_text,
+)
+from homing.files import damaged, read_json, read_npz, read_text
 from homing.records import find_episode, read_episode
+from homing.sim.snapshots import check_params
+from homing.sim.snapshots import load as load_snapshots
 
 
-def read_json(path: Path) -> dict:
-    if not path.is_file():
-        raise HomingError(f"{path}: missing; run 'dvc repro' for the stage that writes it")
-    return json.loads(path.read_text())
+class _Open(pydantic.BaseModel):
+    """What analyze reads of another stage's file; the rest is that stage's."""
+
+    model_config = pydantic.ConfigDict(extra="allow", allow_inf_nan=True)
+
+
+class PolicyMetrics(_Open):
+    success_rate: float | None
+    success_by_start: dict[str, float | None]
+    false_terminations: int
+    spl: float | None
+    mean_steps_success: float | None
+
+
+class EvaluateMetrics(_Open):
+    """What analyze reads of data/metrics/evaluate.json."""
+
+    success_radius_m: float
+    success_heading_deg: float
+    greedy: PolicyMetrics | None = None
+    final: PolicyMetrics | None = None
+
+
+class _Start(_Open):
+    index: int
+    kind: str
+    pose: Annotated[list[float], pydantic.Field(min_length=3, max_length=3)]
+    displaced_to: Annotated[list[float], pydantic.Field(min_length=3, max_length=3)] | None
+
+
+EvaluateStarts = pydantic.RootModel[list[_Start]]
+EVALUATION_COLUMNS = ("trial", "start", "steps", "success")
+
+
+def read_train_metrics(path: Path, params: Params) -> dict:
+    """data/metrics/train.json, checked against the train section it was trained with."""
+    metrics = read_json(path, "train", TrainMetrics)
+    n, t = len(params.train.seeds), metrics["trials"]
+    if metrics["n_trials"] != n or list(t) != [str(k) for k in range(n)]:
+        raise damaged(path, f"not the {n} trials of train.seeds", "train")
+    if any(s["episodes"] != params.train.episodes for s in t.values()):
+        raise damaged(path, f"not trials of {params.train.episodes} episodes", "train")
+    if metrics["config"] != params.train.config:
+        raise damaged(path, f"trained {metrics['config']!r}, not train.config", "train")
+    return metrics
+
+
+def read_trial_rows(data: Path, trial: int, episodes: int) -> list[dict]:
+    """A trial's metrics rows, from its checkpoint (all ``episodes`` of them), and its
+    episodes.tsv checked to be those rows: the TSV is what people and DVC plots read."""
+    tdir = trial_dir(data / "train", trial)
+    rows = json.loads(str(read_checkpoint(tdir / CHECKPOINT)["rows"]))
+    if len(rows) != episodes:
+        what = f"holds {len(rows)} episodes, not train.episodes = {episodes}"
+        raise damaged(tdir / CHECKPOINT, what, "train")
+    if read_text(tdir / EPISODES_TSV, "train") != tsv_text(rows):
+        what = "differs from the checkpoint.npz beside it (re-running rewrites it from that)"
+        raise damaged(tdir / EPISODES_TSV, what, "train")
+    return rows
 
 
 def _route(logs: Path, trial: int, episode: int) -> tuple[str, np.ndarray, bool]:
@@ -35,17 +103,17 @@ def _route(logs: Path, trial: int, episode: int) -> tuple[str, np.ndarray, bool]
 def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
     """Figures into ``out`` from the stages' outputs under ``data``; returns the report."""
     train, variant = params.train, params.trained()
-    train_metrics = read_json(data / "metrics/train.json")
-    evaluate_metrics = read_json(data / "metrics/evaluate.json")
-    thresholds = read_json(data / "calibration/thresholds.json")
-    views = read_json(data / "snapshots/stored_views.json")["views"]
-    per_trial = {
-        k: read_tsv(trial_dir(data / "train", k) / EPISODES_TSV) for k in range(len(train.seeds))
-    }
+    train_metrics = read_train_metrics(data / "metrics/train.json", params)
+    evaluate_metrics = read_json(data / "metrics/evaluate.json", "evaluate", EvaluateMetrics)
+    stored = load_snapshots(data / "snapshots")[1]
+    check_params(stored, params.world, params.snapshots, data / "snapshots")
+    views = stored["views"]
+    thresholds = load_thresholds(data / "calibration/thresholds.json")
+    check_calibrated(thresholds, params.calibrate, len(views), data / "calibration/thresholds.json")
+    per_trial = {k: read_trial_rows(data, k, train.episodes) for k in range(len(train.seeds))}
+    arrays = read_npz(data / "calibration/jdm_map.npz", "calibrate")
 
     out.mkdir(parents=True, exist_ok=True)
-    with np.load(data / "calibration/jdm_map.npz") as npz:
-        arrays = {k: npz[k] for k in npz.files}
     logs = data / "train/logs"
     layout = read_episode(find_episode(logs, 0, 0).path).meta.arena
     fig1_rotation(arrays, thresholds, out / "fig1_rotation.png")
@@ -64,8 +132,8 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
         views=views,
         max_frames=params.analyze.animation_frames,
     )
-    eval_rows = read_tsv(data / "evaluate/episodes.tsv")
-    starts = json.loads((data / "evaluate/starts.json").read_text())
+    eval_rows = read_tsv(data / "evaluate/episodes.tsv", "evaluate", numeric=EVALUATION_COLUMNS)
+    starts = read_json(data / "evaluate/starts.json", "evaluate", EvaluateStarts)
     for s in starts:  # an abduction's homing starts where the robot was put down
         if s["displaced_to"]:
             s["pose"] = s["displaced_to"]

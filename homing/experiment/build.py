@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -10,8 +9,9 @@ from typing import TYPE_CHECKING, Any, TypeVar
 import numpy as np
 
 from homing.errors import HomingError
-from homing.experiment.calibrate import subset_key
+from homing.experiment.calibrate import ThresholdsFile, subset_key
 from homing.experiment.config import Variant
+from homing.files import read_json
 from homing.learner import SarsaLambda
 from homing.sim.config import Pose2D, WorldConfig
 from homing.vision import FeaturesConfig, HomingReward, HomingVision
@@ -23,10 +23,11 @@ T = TypeVar("T")
 
 
 def load_thresholds(path: str | Path) -> dict:
+    """thresholds.json as calibrate wrote it, checked (one line if missing or damaged)."""
     path = Path(path)
     if not path.is_file():
-        raise HomingError(f"{path}: no calibrated thresholds; run 'dvc repro calibrate' first")
-    return json.loads(path.read_text())
+        raise HomingError(f"{path}: no calibrated thresholds; run `dvc repro calibrate` first")
+    return read_json(path, "calibrate", ThresholdsFile)
 
 
 def calibrated_for(v: Variant, calibrated: dict) -> dict:

@@ -21,10 +21,10 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import ConfigDict, Field, model_validator
 from tqdm import tqdm
 
 from homing.errors import ParamsError
@@ -57,6 +57,83 @@ class CalibrateConfig(Strict):
     view_subsets: list[Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)]]
     """Subsets of the stored views (indices) a configuration may use instead of all of them
     (``termination.views``), each calibrated on its own: the paper's m = 3 inside our m = 7."""
+
+
+class _Record(Strict):
+    model_config = ConfigDict(strict=True, allow_inf_nan=False)
+
+
+Count = Annotated[int, Field(ge=0)]
+Measure = Annotated[float, Field(ge=0)]
+
+
+class _RuleThreshold(_Record):
+    psi: Measure
+    far_min: Measure
+    far_p01: Measure
+    far_median: Measure
+    poses_terminating: Count
+    far_poses_terminating: Count
+    implied_radius_m: Measure
+    implied_heading_deg: Measure
+
+
+class _PsiPrimeEvidence(_Record):
+    monotone_reach_m: list[Measure]
+    poses_below: Count
+    poses_below_within_25cm: Count
+
+
+class _Near(_Record):
+    radius_m: Annotated[float, Field(gt=0)]
+    heading_deg: Annotated[float, Field(gt=0)]
+
+
+class Calibrated(_Record):
+    """ψ per rule and ψ′ for one set of stored views (``choose_thresholds``)."""
+
+    psi: dict[Literal["min_channel_view", "min_view_mean"], _RuleThreshold]
+    psi_prime: Measure
+    psi_prime_evidence: _PsiPrimeEvidence
+    near: _Near
+    poses_measured: Count
+
+    @model_validator(mode="after")
+    def _every_rule(self) -> Calibrated:
+        if set(self.psi) != set(RULES):
+            raise ValueError(f"psi: needs exactly the rules {list(RULES)}")
+        return self
+
+
+class ThresholdsFile(Calibrated):
+    """The schema of ``thresholds.json``: all stored views, and each subset on its own."""
+
+    subsets: dict[Annotated[str, Field(pattern=r"^[0-9]+(,[0-9]+)*$")], Calibrated]
+
+
+def check_calibrated(thresholds: dict, cfg: CalibrateConfig, m: int, path: Path) -> None:
+    """thresholds.json calibrated with these params' ``calibrate`` section for ``m`` stored
+    views: else one line (damaged, or calibrated before params.yaml changed)."""
+    from homing.files import damaged
+
+    def wrong(what: str) -> None:
+        raise damaged(path, f"{what}, unlike params.yaml's calibrate section", "calibrate")
+
+    keys = [subset_key(sub) for sub in cfg.view_subsets]
+    if list(thresholds["subsets"]) != keys:
+        wrong(f"its subsets are {list(thresholds['subsets'])}")
+    near = {"radius_m": cfg.near_radius, "heading_deg": cfg.near_heading_deg}
+    for key, calibrated, n in [
+        ("", thresholds, m),
+        *(
+            (f"subsets.{k} ", thresholds["subsets"][k], len(sub))
+            for k, sub in zip(keys, cfg.view_subsets, strict=True)
+        ),
+    ]:
+        if calibrated["near"] != near:
+            wrong(f"its {key}near is {calibrated['near']}")
+        if len(calibrated["psi_prime_evidence"]["monotone_reach_m"]) != n:
+            wrong(f"its {key}psi_prime_evidence is not of {n} stored views")
 
 
 def checked_subsets(subsets: list[list[int]], m: int) -> list[list[int]]:

@@ -176,8 +176,14 @@ class Params(Strict):
 
     @classmethod
     def load(cls, path: str | Path = "params.yaml") -> Params:
-        """Read and validate the params file; one ParamsError naming every bad key."""
-        return validate(cls, read_params(path), "")
+        """Read and validate the params file; one ParamsError naming the file and every bad key."""
+        data = read_params(path)
+        try:
+            return validate(cls, data, "")
+        except ParamsError as err:
+            raise ParamsError(
+                f"{path}: {err}; fix it (`git diff {path}` shows what changed)"
+            ) from None
 
     @model_validator(mode="after")
     def _variants_valid(self) -> Params:

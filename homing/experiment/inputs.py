@@ -8,10 +8,11 @@ from pathlib import Path
 from typing import Any
 
 from homing.experiment.build import load_thresholds, thresholds_for, used_views
+from homing.experiment.calibrate import check_calibrated
 from homing.experiment.config import LogParams, Params, Variant
 from homing.sim.config import Pose2D
+from homing.sim.snapshots import check_params, view_poses
 from homing.sim.snapshots import load as load_snapshots
-from homing.sim.snapshots import view_poses
 
 
 def stage_parser(description: str | None) -> argparse.ArgumentParser:
@@ -40,9 +41,14 @@ class Inputs:
 
     @classmethod
     def load(cls, params: Path, snapshots: Path, thresholds: Path) -> Inputs:
-        validated = Params.load(params)
+        """Every input read and checked, against each other too: the stored views are those
+        of params.yaml's world, the thresholds those of its calibrate section."""
+        p = Params.load(params)
         _, meta = load_snapshots(snapshots)
-        return cls(validated, load_thresholds(thresholds), meta["views"], snapshots)
+        check_params(meta, p.world, p.snapshots, snapshots)
+        calibrated = load_thresholds(thresholds)
+        check_calibrated(calibrated, p.calibrate, len(meta["views"]), thresholds)
+        return cls(p, calibrated, meta["views"], snapshots)
 
     def view_poses(self, variant: Variant) -> list[Pose2D]:
         """The poses of the stored views the variant uses (``termination.views``)."""

@@ -2,11 +2,48 @@
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import numpy as np
+from pydantic import Field
+
+from homing.files import FileModel
 
 WINDOW = 50
 """Episodes averaged at the start and end of a trial; the convergence test asks the last
 window's mean steps to be at most a third of the first's."""
+
+
+Count = Annotated[int, Field(ge=0)]
+Number = Annotated[float, Field(ge=0)]
+
+
+class TrialSummary(FileModel):
+    episodes: Count
+    window: Count
+    first_mean_steps: Number
+    last_mean_steps: Number
+    converged: bool
+    home_rate_last: Annotated[float, Field(ge=0, le=1)]
+    total_steps: Count
+    convergence_possible: bool
+
+
+class TrainMetrics(FileModel):
+    """The schema of data/metrics/train.json (``run_summary`` and the train stage's config)."""
+
+    trials: Annotated[
+        dict[Annotated[str, Field(pattern="^[0-9]+$")], TrialSummary], Field(min_length=1)
+    ]
+    converged_trials: Count
+    convergence_possible_trials: Count
+    n_trials: Count
+    last_mean_steps: Number
+    last_mean_over_shortest: Number
+    shortest_path_steps: Annotated[int, Field(ge=1)]
+    fewest_steps_home: Count
+    total_steps: Count
+    config: str
 
 
 def trial_summary(rows: list[dict], window: int = WINDOW) -> dict:

@@ -8,22 +8,35 @@ from its last finished episode and ends exactly as an uninterrupted run would.
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
 import math
-import os
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import numpy as np
+from pydantic import Field
 
+from homing.errors import ENVIRONMENT, HomingError, Interrupted, write_failure
 from homing.experiment.config import LogParams, Variant
-from homing.experiment.parallel import run_parallel
+from homing.experiment.parallel import JobFailed, run_parallel
 from homing.experiment.spec import RunSpec
-from homing.records.meta import params_hash
+from homing.files import (
+    DamagedFile,
+    FileModel,
+    atomic_write,
+    damaged,
+    read_json,
+    read_npz,
+    read_text,
+    write_json,
+)
+from homing.records.meta import params_hash, seal, seal_holds
 
 if TYPE_CHECKING:
     from homing.experiment.inputs import Inputs
@@ -40,6 +53,8 @@ class TrialSpec(RunSpec):
     episodes: int
     near: tuple[float, float]
     """The termination region (calibrate's near radius, heading): no start is drawn inside."""
+    stage: str = "train"
+    """The DVC stage that runs the trial: the one to re-run to resume it."""
 
 
 @dataclass(frozen=True)
@@ -52,7 +67,14 @@ class Budget:
 
 
 def prepare_trials(
-    inputs: Inputs, variant: Variant, budget: Budget, out: Path, log: LogParams, **record: Any
+    inputs: Inputs,
+    variant: Variant,
+    budget: Budget,
+    out: Path,
+    log: LogParams,
+    *,
+    stage: str,
+    **record: Any,
 ) -> tuple[list[TrialSpec], bool]:
     """One TrialSpec per seed of ``budget``, and whether ``out`` holds this run already.
 
@@ -60,7 +82,7 @@ def prepare_trials(
     the run's fingerprint: a run directory with another fingerprint is emptied, one with the
     same is resumed from its checkpoints."""
     recorded = inputs.recorded(variant, **record)
-    resumed = prepare_run_dir(out, params_hash(recorded))
+    resumed = prepare_run_dir(out, params_hash(recorded), stage)
     fields = inputs.run_fields(variant, out, recorded, log, budget.max_episode_steps)
     near = inputs.thresholds["near"]
     specs = [
@@ -69,6 +91,7 @@ def prepare_trials(
             seed=seed,
             episodes=budget.episodes,
             near=(near["radius_m"], near["heading_deg"]),
+            stage=stage,
             **fields,
         )
         for k, seed in enumerate(budget.seeds)
@@ -80,28 +103,55 @@ def trial_dir(out: str | Path, trial: int) -> Path:
     return Path(out) / "trials" / f"trial_{trial:02d}"
 
 
-def _atomic_write(path: Path, write: Callable[[Path], None]) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    write(tmp)
-    os.replace(tmp, path)
+def logs_dir(out: str | Path, trial: int) -> Path:
+    return Path(out) / "logs" / f"trial_{trial:02d}"
+
+
+def tsv_text(rows: list[dict[str, Any]]) -> str:
+    buf = io.StringIO(newline="")
+    if rows:
+        w = csv.DictWriter(buf, fieldnames=list(rows[0]), delimiter="\t")
+        w.writeheader()
+        w.writerows(rows)
+    return buf.getvalue()
 
 
 def write_tsv(path: Path, rows: list[dict[str, Any]]) -> None:
-    def write(tmp: Path) -> None:
-        with open(tmp, "w", newline="") as f:
-            if rows:
-                w = csv.DictWriter(f, fieldnames=list(rows[0]), delimiter="\t")
-                w.writeheader()
-                w.writerows(rows)
-
-    _atomic_write(path, write)
+    """Rows as a TSV with a header, written atomically."""
+    with atomic_write(path, "w", newline="") as f:
+        f.write(tsv_text(rows))
 
 
-def read_tsv(path: Path) -> list[dict[str, Any]]:
+def read_tsv(
+    path: Path, stage: str = "train", numeric: tuple[str, ...] | None = ()
+) -> list[dict[str, Any]]:
     """Rows of a TSV that ``write_tsv`` wrote: numbers as int or float, True/False as bool,
-    anything else as text."""
-    with open(path, newline="") as f:
-        return [{k: _value(v) for k, v in row.items()} for row in csv.DictReader(f, delimiter="\t")]
+    anything else as text. Every row must have the header's fields, and the ``numeric``
+    columns (None: all) numbers or booleans: else one line naming the file and the stage that
+    writes it."""
+    text = read_text(path, stage)
+    try:
+        lines = list(csv.reader(io.StringIO(text, newline=""), delimiter="\t"))
+    except csv.Error as err:
+        raise damaged(path, f"not a TSV ({err})", stage) from None
+    if not lines or not lines[0] or len(set(lines[0])) != len(lines[0]):
+        raise damaged(path, "no header of distinct column names", stage)
+    header, body = lines[0], lines[1:]
+    numeric = tuple(header) if numeric is None else numeric
+    missing = [c for c in numeric if c not in header]
+    if missing:
+        raise damaged(path, f"no column {missing[0]!r}", stage)
+    rows = []
+    for n, fields in enumerate(body, start=2):
+        if len(fields) != len(header):
+            what = f"line {n} has {len(fields)} fields, the header {len(header)}"
+            raise damaged(path, what, stage)
+        row = {k: _value(v) for k, v in zip(header, fields, strict=True)}
+        wrong = [c for c in numeric if not isinstance(row[c], (int, float))]
+        if wrong:
+            raise damaged(path, f"line {n}: {wrong[0]} is {row[wrong[0]]!r}, not a number", stage)
+        rows.append(row)
+    return rows
 
 
 def _value(v: str) -> Any:
@@ -116,32 +166,119 @@ def _value(v: str) -> Any:
 
 
 def save_checkpoint(path: Path, agent, vision, rows: list[dict], next_episode: int) -> None:
+    """The trial's whole state after ``next_episode`` episodes, written atomically: a kill or
+    a full disk leaves the previous checkpoint, never half of one."""
     state = {f"agent/{k}": v for k, v in agent.state_dict().items()}
     state.update({f"vision/{k}": v for k, v in vision.state_dict().items()})
     state["next_episode"] = np.array(next_episode)
     state["rows"] = np.array(json.dumps(rows))
-
-    def write(tmp: Path) -> None:
-        with open(tmp, "wb") as f:
-            np.savez(f, **state)
-
-    _atomic_write(path, write)
+    with atomic_write(path, "wb") as f:
+        np.savez(f, **state)
 
 
-def episodes_done(path: Path) -> int:
+_CHECKPOINT_KEYS = ("next_episode", "rows", "agent/theta", "agent/meta", "vision/stored_hist")
+
+
+def _restart(path: Path, stage: str) -> str:
+    """How to train again a trial whose checkpoint cannot be used (``path``: the checkpoint)."""
+    tdir = path.parent
+    logs = tdir.parents[1] / "logs" / tdir.name  # out/trials/trial_KK -> out/logs/trial_KK
+    return (
+        f"delete {tdir} and {logs} to train that trial again (the others resume), "
+        f"then run `dvc repro {stage}`"
+    )
+
+
+def read_checkpoint(path: Path, stage: str = "train") -> dict[str, np.ndarray]:
+    """A checkpoint's arrays, every byte checked (ZIP CRCs) and its layout too."""
+    fix = _restart(path, stage)
+    state = read_npz(path, stage, fix=fix)
+
+    def bad(what: str) -> DamagedFile:
+        return damaged(path, f"not a checkpoint ({what})", stage, fix=fix)
+
+    missing = [k for k in _CHECKPOINT_KEYS if k not in state]
+    if missing:
+        raise bad(f"no {missing[0]}")
+    other = [
+        k
+        for k in state
+        if k not in _CHECKPOINT_KEYS[:2] and k.split("/")[0] not in ("agent", "vision")
+    ]
+    if other:
+        raise bad(f"unexpected {other[0]}")
+    n, rows = state["next_episode"], state["rows"]
+    if n.shape != () or n.dtype.kind not in "iu" or int(n) < 1:
+        raise bad(f"next_episode {n!r}")
+    if rows.shape != () or rows.dtype.kind != "U":
+        raise bad("rows not text")
+    try:
+        parsed = json.loads(str(rows))
+    except (ValueError, RecursionError):
+        raise bad("rows not JSON") from None
+    first = 1  # the learner counts episodes from 1 (eq. 14)
+    if (
+        not isinstance(parsed, list)
+        or len(parsed) != int(n)
+        or any(
+            not isinstance(r, dict) or r.get("episode") != first + i for i, r in enumerate(parsed)
+        )
+    ):
+        raise bad(f"rows do not hold episodes 0-{int(n) - 1}")
+    return state
+
+
+def episodes_done(path: Path, stage: str = "train") -> int:
     """Episodes a checkpoint holds (0 if there is none): where a resumed trial starts."""
     if not path.exists():
         return 0
-    with np.load(path) as data:
-        return int(data["next_episode"])
+    return int(read_checkpoint(path, stage)["next_episode"])
 
 
-def load_checkpoint(path: Path, agent, vision) -> tuple[list[dict], int]:
-    with np.load(path, allow_pickle=False) as data:
-        state = {k: data[k] for k in data.files}
-    agent.load_state_dict({k[6:]: v for k, v in state.items() if k.startswith("agent/")})
-    vision.load_state_dict({k[7:]: v for k, v in state.items() if k.startswith("vision/")})
+def load_checkpoint(path: Path, agent, vision, stage: str = "train") -> tuple[list[dict], int]:
+    """Restore ``agent`` and ``vision`` from a checkpoint; returns (metrics rows, next episode)."""
+    state = read_checkpoint(path, stage)
+    try:
+        agent.load_state_dict({k[6:]: v for k, v in state.items() if k.startswith("agent/")})
+        vision.load_state_dict({k[7:]: v for k, v in state.items() if k.startswith("vision/")})
+    except (ValueError, KeyError, TypeError, AttributeError) as err:
+        what = " ".join(str(err).split())[:160]
+        raise damaged(
+            path,
+            f"does not fit this trial ({type(err).__name__}: {what})",
+            stage,
+            fix=_restart(path, stage),
+        ) from None
     return json.loads(str(state["rows"])), int(state["next_episode"])
+
+
+def _check_logs(spec: TrialSpec, start: int) -> None:
+    """A trial resumes only if its logs are the checkpoint's: episodes 0..start-1 finished,
+    none after ``start`` (the one a kill may have finished before its checkpoint)."""
+    logs = logs_dir(spec.out, spec.trial)
+    numbers = (p.stem.removeprefix("episode_") for p in logs.glob("episode_*.mcap"))
+    found = {int(n) for n in numbers if n.isdigit()}
+    ckpt = trial_dir(spec.out, spec.trial) / CHECKPOINT
+    fix = _restart(ckpt, spec.stage)
+    missing = sorted(set(range(start)) - found)
+    if missing:
+        held = f"{ckpt} holds episodes 0-{start - 1}"
+        raise HomingError(f"{logs}: no log of episode {missing[0]}, though {held}; {fix}")
+    ahead = sorted(e for e in found if e > start)
+    if ahead:
+        held = f"holds episodes 0-{start - 1}" if start else "is missing"
+        raise HomingError(f"{logs}: a log of episode {ahead[0]}, but {ckpt} {held}; {fix}")
+
+
+@contextlib.contextmanager
+def _what_was_writing() -> Iterator[None]:
+    """A full disk, a read-only output: an Interrupted saying so (the stage adds what it kept)."""
+    try:
+        yield
+    except OSError as err:
+        if err.errno not in ENVIRONMENT:
+            raise
+        raise write_failure(err) from None
 
 
 def episode_row(
@@ -169,6 +306,7 @@ def episode_row(
     return row
 
 
+@_what_was_writing()  # a full disk, a read-only output: an Interrupted naming the file
 def run_trial(
     spec: TrialSpec, progress: Callable[[str, int, int, int], None] | None = None
 ) -> list[dict]:
@@ -188,18 +326,22 @@ def run_trial(
         step_period=world.actions.control_period,
     )
     logs = Path(spec.out) / "logs"
-    fixed_recorder = RunRecorder(logs, run_meta, **spec.log.model_dump())
+    # fsync: a finished log is on disk before the checkpoint that counts it.
+    log_options = {**spec.log.model_dump(), "fsync": True}
+    fixed_recorder = RunRecorder(logs, run_meta, **log_options)
     starts = StartSampler(spec.variant.starts, world, views, spec.near, spec.seed)
 
     # ---- resume from the last finished episode -----------------------------------------
     tdir = trial_dir(spec.out, spec.trial)
-    tdir.mkdir(parents=True, exist_ok=True)
     rows: list[dict] = []
     start = 0
-    if (tdir / CHECKPOINT).exists():
-        rows, start = load_checkpoint(tdir / CHECKPOINT, agent, vision)
-    for stale in episode_path(logs, spec.trial, 0).parent.glob("*.part"):
+    if (tdir / CHECKPOINT).exists():  # a damaged one stops the trial: never a silent restart
+        rows, start = load_checkpoint(tdir / CHECKPOINT, agent, vision, spec.stage)
+    _check_logs(spec, start)
+    tdir.mkdir(parents=True, exist_ok=True)
+    for stale in [*logs_dir(spec.out, spec.trial).glob("*.part"), *tdir.glob("*.tmp")]:
         stale.unlink()  # the episode a kill interrupted is run again
+    _rewrite_tsv(tdir / EPISODES_TSV, rows)  # killed between the checkpoint and the TSV
 
     # ---- the Sarsa(λ) loop of Fig. 3 -----------------------------------------------------
     for episode in range(start, spec.episodes):
@@ -208,7 +350,7 @@ def run_trial(
         pose = starts.pose(episode, agent.arrivals)
         if pose != starts.fixed:  # the episode's log draws its own start on the map
             arena = {**x.arena, "start": dict(zip(("x", "y", "yaw"), pose, strict=True))}
-            recorder = RunRecorder(logs, replace(run_meta, arena=arena), **spec.log.model_dump())
+            recorder = RunRecorder(logs, replace(run_meta, arena=arena), **log_options)
         else:
             recorder = fixed_recorder
         seed = spec.seed if episode == start else None
@@ -255,21 +397,40 @@ def run_trial(
 # ---- running several trials ------------------------------------------------------------
 
 
-def prepare_run_dir(out: Path, fingerprint: str) -> bool:
+class RunStamp(FileModel):
+    """The schema of a run directory's ``run.json``: the fingerprint and its own CRC, so a
+    damaged stamp is never taken for another run's (whose directory would be emptied)."""
+
+    fingerprint: Annotated[str, Field(pattern="^[0-9a-f]{64}$")]
+    crc32: Annotated[str, Field(pattern="^[0-9a-f]{8}$")] | None = None
+    """Absent in stamps written before it was added; those are read as they are."""
+
+
+def read_stamp(stamp: Path, stage: str = "train") -> str | None:
+    """The fingerprint in a run directory's ``run.json`` (None if there is none)."""
+    if not stamp.exists():
+        return None
+    fix = f"delete {stamp.parent} to start the run over, then run `dvc repro {stage}`"
+    recorded = read_json(stamp, stage, RunStamp, fix=fix)
+    if not seal_holds(recorded, required=False):
+        raise damaged(stamp, "damaged (its CRC does not match)", stage, fix)
+    return recorded["fingerprint"]
+
+
+def prepare_run_dir(out: Path, fingerprint: str, stage: str = "train") -> bool:
     """Keep ``out`` if it holds a run with the same fingerprint (resume), else empty it.
 
-    Returns True when resuming. The fingerprint covers everything that shapes the result."""
+    Returns True when resuming. The fingerprint covers everything that shapes the result. A
+    damaged ``run.json`` stops the stage: it cannot tell whose episodes ``out`` holds, and
+    emptying ``out`` on a guess could lose them."""
     stamp = out / "run.json"
-    if stamp.exists():
-        try:
-            if json.loads(stamp.read_text()).get("fingerprint") == fingerprint:
-                return True
-        except json.JSONDecodeError:
-            pass
-    if out.exists():
-        shutil.rmtree(out)
-    out.mkdir(parents=True)
-    stamp.write_text(json.dumps({"fingerprint": fingerprint}) + "\n")
+    if read_stamp(stamp, stage) == fingerprint:
+        return True
+    with _what_was_writing():
+        if out.exists():
+            shutil.rmtree(out)
+        out.mkdir(parents=True)
+        write_json(stamp, seal({"fingerprint": fingerprint}))
     return False
 
 
@@ -284,11 +445,112 @@ def remove_stale_runs(root: Path, keep: list[str]) -> list[Path]:
     return stale
 
 
+def _episodes(n: int) -> str:
+    return "none" if n == 0 else "episode 0" if n == 1 else f"episodes 0-{n - 1}"
+
+
+def kept(specs: list[TrialSpec]) -> str:
+    """What a stopped stage keeps: each trial's finished episodes and their checkpoint."""
+    runs: dict[Path, list[str]] = {}
+    for s in specs:
+        n = episodes_done(trial_dir(s.out, s.trial) / CHECKPOINT, s.stage)
+        runs.setdefault(Path(s.out), []).append(f"trial {s.trial} {_episodes(n)}")
+    where = "; ".join(f"{out}: {', '.join(trials)}" for out, trials in runs.items())
+    return f"the finished episodes and the checkpoint after the last are kept ({where})"
+
+
+@contextlib.contextmanager
+def _stop_on_signals() -> Iterator[None]:
+    """SIGTERM and SIGINT (Ctrl-C) stop the trials cleanly: worker processes get SIGTERM (their
+    logs are closed as incomplete) and an Interrupted is raised here."""
+    import multiprocessing
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum: int, _frame: object) -> None:
+        for sig in (signal.SIGTERM, signal.SIGINT):  # once: a second signal waits for the first
+            signal.signal(sig, signal.SIG_IGN)
+        for p in multiprocessing.active_children():
+            p.terminate()
+        raise Interrupted(f"stopped by {signal.Signals(signum).name}")
+
+    old = {sig: signal.signal(sig, stop) for sig in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+
+
+def finished_rows(spec: TrialSpec) -> list[dict] | None:
+    """A finished trial's metrics rows, from its checkpoint (its logs checked, its TSV
+    rewritten if a kill came between the two); None if it has episodes to go."""
+    tdir = trial_dir(spec.out, spec.trial)
+    if episodes_done(tdir / CHECKPOINT, spec.stage) < spec.episodes:
+        return None
+    rows = json.loads(str(read_checkpoint(tdir / CHECKPOINT, spec.stage)["rows"]))
+    _check_logs(spec, spec.episodes)
+    with _what_was_writing():
+        _rewrite_tsv(tdir / EPISODES_TSV, rows)
+    return rows
+
+
+def _rewrite_tsv(tsv: Path, rows: list[dict]) -> None:
+    if rows and (not tsv.exists() or tsv.read_bytes() != tsv_text(rows).encode()):
+        write_tsv(tsv, rows)
+
+
+def train_trials(specs: list[TrialSpec], workers: int, desc: str) -> list[list[dict]]:
+    """Run trials in ``workers`` processes (in this process if 1), with progress bars; each
+    trial's metrics rows, in the order of ``specs``. Finished trials are read, not run.
+
+    A trial that cannot go on (a signal, a full disk, a read-only output, a dead worker) stops
+    them all with one line: what happened, what is kept, how to resume."""
+    rows = [finished_rows(s) for s in specs]
+    todo = [s for s, r in zip(specs, rows, strict=True) if r is None]
+    total = sum(s.episodes for s in todo)
+    done = sum(episodes_done(trial_dir(s.out, s.trial) / CHECKPOINT, s.stage) for s in todo)
+    stage = specs[0].stage if specs else "train"
+    try:
+        with _stop_on_signals():
+            trained = iter(
+                run_parallel(run_trial, todo, workers, desc, total, done) if todo else []
+            )
+    except Interrupted as err:
+        first = f"{err.fix} and " if err.fix else ""
+        raise HomingError(
+            f"{err.what}: {kept(specs)}; {first}run `dvc repro {stage}` to resume"
+        ) from None
+    except JobFailed as err:
+        s = todo[err.index]
+        raise HomingError(
+            f"trial {s.trial} of {s.out} stopped: {err.what}: {kept(specs)}; "
+            f"run `dvc repro {stage}` to resume"
+        ) from None
+    return [r if r is not None else next(trained) for r in rows]
+
+
+@contextlib.contextmanager
+def writing_results(stage: str) -> Iterator[None]:
+    """A stage's last writes, after every trial finished: a full disk or a read-only output
+    there says that the trials are kept and a re-run only writes the results."""
+    try:
+        with _what_was_writing():
+            yield
+    except Interrupted as err:
+        raise HomingError(
+            f"{err.what}: every trial is finished and kept; {err.fix} and run "
+            f"`dvc repro {stage}` (it trains no further, it writes the results)"
+        ) from None
+
+
 def run_trials(specs: list[TrialSpec], workers: int, desc: str = "train") -> dict[int, list[dict]]:
-    """Run trials in ``workers`` processes (in this process if 1), with progress bars."""
-    total = sum(s.episodes for s in specs)
-    done = sum(episodes_done(trial_dir(s.out, s.trial) / CHECKPOINT) for s in specs)
-    results = run_parallel(run_trial, specs, workers, desc, total, done)
+    """``train_trials`` keyed by trial number (the specs of one run directory)."""
+    results = train_trials(specs, workers, desc)
     return {s.trial: r for s, r in zip(specs, results, strict=True)}
 
 
@@ -315,7 +577,9 @@ def train(inputs: Inputs, out: Path) -> TrainResult:
     p = inputs.params.train
     variant = inputs.params.trained()
     budget = Budget(p.seeds, p.episodes, p.max_episode_steps)
-    specs, resumed = prepare_trials(inputs, variant, budget, out, p.log, train=p.model_dump())
+    specs, resumed = prepare_trials(
+        inputs, variant, budget, out, p.log, stage="train", train=p.model_dump()
+    )
     per_trial = run_trials(specs, p.workers, desc=f"train[{p.config}]")
 
     world, near = inputs.params.world, inputs.thresholds["near"]

@@ -8,9 +8,10 @@ and ``/step`` (homing.Step). The file is written as ``<name>.mcap.part`` and ren
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -22,6 +23,7 @@ from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import register_schema
 
+from homing.files import fsync_dir
 from homing.records.errors import RecordError
 from homing.records.meta import RunMeta, canonical_json, check_arena, project_version, seal
 from homing.records.schema import (
@@ -157,7 +159,8 @@ class EpisodeWriter:
         self.part.parent.mkdir(parents=True, exist_ok=True)
         self._file: BinaryIO = open(self.part, "wb")  # closed in _finish
         try:
-            self._start(chunk_size)
+            with self._naming():
+                self._start(chunk_size)
         except BaseException:
             self._file.close()
             raise
@@ -248,16 +251,18 @@ class EpisodeWriter:
             )
             img = CompressedImage(frame_id=FRAME_CAMERA, format="jpeg", data=jpeg)
             img.timestamp.seconds, img.timestamp.nanos = divmod(t, 1_000_000_000)
-            self._w.add_message(self._ch_image, t, img.SerializeToString(), t, seq)
+            with self._naming():
+                self._w.add_message(self._ch_image, t, img.SerializeToString(), t, seq)
         pose = PoseInFrame(frame_id=FRAME_WORLD)
         pose.timestamp.seconds, pose.timestamp.nanos = divmod(t, 1_000_000_000)
         pose.pose.position.x, pose.pose.position.y = x, y
         pose.pose.orientation.z, pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-        self._w.add_message(self._ch_pose, t, pose.SerializeToString(), t, seq)
-        self._w.add_message(self._ch_step, t, msg.SerializeToString(), t, seq)
-        # Hand finished chunks to the OS at once: a killed process then loses only the open
-        # chunk (the OS still writes what it was given).
-        self._file.flush()
+        with self._naming():
+            self._w.add_message(self._ch_pose, t, pose.SerializeToString(), t, seq)
+            self._w.add_message(self._ch_step, t, msg.SerializeToString(), t, seq)
+            # Hand finished chunks to the OS at once: a killed process then loses only the open
+            # chunk (the OS still writes what it was given).
+            self._file.flush()
         self.steps += 1
         self._return += r.total
         self._last = (bool(rec.terminated), bool(rec.truncated))
@@ -278,6 +283,8 @@ class EpisodeWriter:
         """Finish a complete episode and rename it to its final name; returns that path."""
         self._finish(complete=True, reason="")
         os.replace(self.part, self.path)
+        if self._fsync:
+            fsync_dir(self.path.parent)  # the new name survives a crash too
         return self.path
 
     def abort(self, reason: str) -> Path:
@@ -289,23 +296,34 @@ class EpisodeWriter:
         if self._closed:
             return
         self._closed = True
+        with self._naming():
+            try:
+                summary = {
+                    "complete": "true" if complete else "false",
+                    "steps": str(self.steps),
+                    "return": repr(self._return),
+                    "terminated": "true" if self._last[0] else "false",
+                    "truncated": "true" if self._last[1] else "false",
+                }
+                if reason:
+                    summary["reason"] = reason.replace("\n", " ")[:500]
+                self._w.add_metadata(META_EPISODE, seal(summary))
+                self._w.finish()
+                self._file.flush()
+                if self._fsync:
+                    os.fsync(self._file.fileno())
+            finally:
+                self._file.close()
+
+    @contextlib.contextmanager
+    def _naming(self) -> Iterator[None]:
+        """An OSError of a write (a full disk) names the file: the OS does not."""
         try:
-            summary = {
-                "complete": "true" if complete else "false",
-                "steps": str(self.steps),
-                "return": repr(self._return),
-                "terminated": "true" if self._last[0] else "false",
-                "truncated": "true" if self._last[1] else "false",
-            }
-            if reason:
-                summary["reason"] = reason.replace("\n", " ")[:500]
-            self._w.add_metadata(META_EPISODE, seal(summary))
-            self._w.finish()
-            self._file.flush()
-            if self._fsync:
-                os.fsync(self._file.fileno())
-        finally:
-            self._file.close()
+            yield
+        except OSError as err:
+            if err.filename is None:
+                err.filename = str(self.part)
+            raise
 
     def __enter__(self) -> EpisodeWriter:
         return self
@@ -313,7 +331,10 @@ class EpisodeWriter:
     def __exit__(self, exc_type: type | None, exc: BaseException | None, tb: Any) -> None:
         if exc is None:
             self.close()
-        else:
+            return
+        # A full disk that failed a step fails the summary too: the step's error (or the
+        # signal) is the one to report; the file is closed either way, a torn .part.
+        with contextlib.suppress(OSError):
             self.abort(f"{exc_type.__name__}: {exc}" if exc_type else "aborted")
 
 

@@ -6,16 +6,16 @@ Each stored view is taken from ``distance`` metres before the home point, on a r
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Annotated
 
 import cv2
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from homing.errors import HomingError
+from homing.files import damaged, read_json, read_png, write_bytes, write_json
 from homing.params import Strict
 from homing.sim.config import Pose2D, WorldConfig
 from homing.sim.world import World
@@ -64,25 +64,79 @@ def capture(world: World, poses: list[Pose2D]) -> list[np.ndarray]:
     return images
 
 
+class _Record(Strict):
+    # Every key required (a file is complete or damaged), exact types.
+    model_config = ConfigDict(strict=True, allow_inf_nan=False)
+
+
+class _PoseRecord(_Record):
+    x: float
+    y: float
+    yaw_deg: float
+
+
+class _ViewRecord(_PoseRecord):
+    file: Annotated[str, Field(pattern=r"^view_[0-9]+\.png$")]
+
+
+class _CameraRecord(_Record):
+    width: Annotated[int, Field(ge=8, le=1920)]
+    height: Annotated[int, Field(ge=8, le=1080)]
+    hfov_deg: float
+    mount_height: float
+    mount_forward: float
+    near: float
+    far: float
+    shader: str
+    fovy_deg: float
+
+
+class StoredViewsFile(Strict):
+    """The schema of ``stored_views.json``."""
+
+    model_config = ConfigDict(strict=True)
+    home: _PoseRecord
+    views: Annotated[list[_ViewRecord], Field(min_length=1, max_length=16)]
+    camera: _CameraRecord
+
+
 def save(out: Path, world: WorldConfig, poses: list[Pose2D], images: list[np.ndarray]) -> None:
-    """Write ``view_J.png`` per stored view and ``stored_views.json`` with poses and camera."""
+    """Write ``view_J.png`` per stored view, then ``stored_views.json`` with poses and camera
+    (each file atomically: a finished stored_views.json means every view is there)."""
     out.mkdir(parents=True, exist_ok=True)
-    files = []
     for j, img in enumerate(images):
         name = f"view_{j}.png"
-        if not cv2.imwrite(str(out / name), cv2.cvtColor(img, cv2.COLOR_RGB2BGR)):
-            raise HomingError(f"could not write {out / name}")
-        files.append(name)
+        ok, png = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
+        if not ok:
+            raise HomingError(f"could not encode {out / name}")
+        write_bytes(out / name, png.tobytes())
+    write_json(out / "stored_views.json", describe(world, poses))
+
+
+def describe(world: WorldConfig, poses: list[Pose2D]) -> dict:
+    """``stored_views.json`` of the views at ``poses``: home, each view's file and pose, camera."""
     cam = world.camera
-    meta = {
+    return {
         "home": world.home.model_dump(),
         "views": [
-            {"file": f, "x": p.x, "y": p.y, "yaw_deg": p.yaw_deg}
-            for f, p in zip(files, poses, strict=True)
+            {"file": f"view_{j}.png", "x": p.x, "y": p.y, "yaw_deg": p.yaw_deg}
+            for j, p in enumerate(poses)
         ],
         "camera": {**cam.model_dump(), "fovy_deg": math.degrees(cam.fovy)},
     }
-    (out / "stored_views.json").write_text(json.dumps(meta, indent=2) + "\n")
+
+
+def check_params(meta: dict, world: WorldConfig, snaps: SnapshotsConfig, out: Path) -> None:
+    """Stored views rendered for these params' world and snapshots sections: else one line
+    (damaged, or rendered before params.yaml changed): re-run the snapshots stage."""
+    expected = describe(world, stored_view_poses(world, snaps))
+    if meta != expected:
+        diff = next(k for k in expected if meta.get(k) != expected[k])
+        raise damaged(
+            Path(out) / "stored_views.json",
+            f"its {diff} differ from what params.yaml's world and snapshots sections give",
+            "snapshots",
+        )
 
 
 def view_poses(views: list[dict]) -> list[Pose2D]:
@@ -91,17 +145,26 @@ def view_poses(views: list[dict]) -> list[Pose2D]:
 
 
 def load(out: Path) -> tuple[list[np.ndarray], dict]:
-    """Read the stored views back: RGB images and the JSON metadata."""
+    """Read the stored views back: RGB images and the JSON metadata, every file checked
+    (one line naming a damaged one: re-run the snapshots stage)."""
     meta_path = Path(out) / "stored_views.json"
     if not meta_path.is_file():
-        raise HomingError(f"{meta_path}: no stored views; run 'dvc repro snapshots' first")
-    meta = json.loads(meta_path.read_text())
+        raise HomingError(f"{meta_path}: no stored views; run `dvc repro snapshots` first")
+    meta = read_json(meta_path, "snapshots", StoredViewsFile)
+    names = [v["file"] for v in meta["views"]]
+    if names != [f"view_{j}.png" for j in range(len(names))]:
+        raise damaged(meta_path, f"views name the files {names}, not view_0.png, ...", "snapshots")
+    shape = (meta["camera"]["height"], meta["camera"]["width"], 3)
     images = []
     for v in meta["views"]:
-        img = cv2.imread(str(Path(out) / v["file"]), cv2.IMREAD_COLOR)
-        if img is None:
-            raise HomingError(
-                f"{Path(out) / v['file']}: missing or unreadable; run 'dvc repro snapshots'"
+        path = Path(out) / v["file"]
+        img = read_png(path, "snapshots")
+        if img.shape != shape:
+            raise damaged(
+                path,
+                f"{img.shape[1]}x{img.shape[0]} pixels, but {meta_path} "
+                f"says the camera is {shape[1]}x{shape[0]}",
+                "snapshots",
             )
-        images.append(cv2.cvtColor(img, cv2.COLOR_BGR2RGB))
+        images.append(img)
     return images, meta
