@@ -6,6 +6,7 @@ from pathlib import Path
 from homing.errors import exit_on_error
 from homing.experiment.analyze import analyze
 from homing.experiment.config import Params
+from homing.files import write_text
 from homing.params import read_params
 from homing.records.meta import params_hash
 
@@ -21,7 +22,7 @@ def main() -> None:
 
     params = Params.load(args.params)
     report = analyze(params, params_hash(read_params(args.params)), args.data, args.figures)
-    args.report.write_text(report)
+    write_text(args.report, report)
     print(f"analyze: figures in {args.figures}, report in {args.report}")
 
 

@@ -4,13 +4,13 @@ Any run directory can be measured: `--train` names it (the train stage's `data/t
 pipeline; a paper-scale run of the paper's configuration, say, by hand).
 """
 
-import json
 from pathlib import Path
 
 from homing.errors import exit_on_error
 from homing.experiment.evaluate import evaluate
 from homing.experiment.inputs import Inputs, stage_parser
 from homing.experiment.train import write_tsv
+from homing.files import write_json
 
 
 def _ci(e: dict) -> str:
@@ -34,7 +34,7 @@ def main() -> None:
     result = evaluate(inputs, args.heldout, args.train, args.out)
 
     args.metrics.parent.mkdir(parents=True, exist_ok=True)
-    args.metrics.write_text(json.dumps(result.summary, indent=2) + "\n")
+    write_json(args.metrics, result.summary)
     write_tsv(args.out / "episodes.tsv", result.rows)
     write_tsv(args.out / "catchment.tsv", result.catchment)
     s = result.summary

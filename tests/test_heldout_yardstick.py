@@ -154,5 +154,5 @@ def test_the_yardstick_with_the_planner_and_its_check_on_load(params, tmp_path):
     assert [s["pose"] for s in loaded["starts"]] == [list(s["pose"]) for s in y["starts"]]
     with pytest.raises(HomingError, match="dvc repro heldout"):
         heldout.load(path, small.world, VIEWS, params.heldout)
-    with pytest.raises(HomingError, match="no yardstick"):
+    with pytest.raises(HomingError, match="missing; run `dvc repro heldout`"):
         heldout.load(tmp_path / "none.json", small.world, VIEWS, small.heldout)

@@ -22,12 +22,14 @@ import json
 import math
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
+import pydantic
 
 from homing.errors import HomingError
 from homing.experiment.config import HeldoutParams
+from homing.files import atomic_write, damaged, read_json
 from homing.records.meta import params_hash
 from homing.sim.config import Pose2D, WorldConfig
 
@@ -240,19 +242,51 @@ def build(world: WorldConfig, views: list[Pose2D], p: HeldoutParams, progress=No
     }
 
 
+Triple = Annotated[list[float], pydantic.Field(min_length=3, max_length=3)]
+
+
+class _Checked(pydantic.BaseModel):
+    model_config = pydantic.ConfigDict(extra="forbid")
+
+
+class YardstickStart(_Checked):
+    index: int
+    kind: str
+    pose: Triple
+    displaced_to: Triple | None
+    shortest_steps: int | None
+    shortest_m: float | None
+    home_distance_m: float
+    home_in_view: bool
+    cell: Annotated[list[int], pydantic.Field(min_length=2, max_length=2)] | None = None
+    sector: int | None = None
+    """Held-out starts: their spatial cell and heading sector."""
+
+
+class Catchment(_Checked):
+    spacing: float
+    headings: int
+    poses: list[Triple]
+
+
+class Yardstick(_Checked):
+    """The schema of data/heldout/yardstick.json."""
+
+    definition: dict[str, Any]
+    free_area_m2: float
+    starts: Annotated[list[YardstickStart], pydantic.Field(min_length=1)]
+    catchment: Catchment
+
+
 def write(path: Path, yardstick: dict) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(yardstick, indent=1) + "\n")
+    with atomic_write(path) as f:
+        f.write(json.dumps(yardstick, indent=1) + "\n")
 
 
 def load(path: Path, world: WorldConfig, views: list[Pose2D], p: HeldoutParams) -> dict:
     """The yardstick at ``path``, checked against the world, the views and ``heldout``."""
-    if not path.is_file():
-        raise HomingError(f"{path}: no yardstick; run 'dvc repro heldout' first")
-    yardstick = json.loads(path.read_text())
-    if yardstick.get("definition") != json.loads(json.dumps(definition(world, views, p))):
-        raise HomingError(
-            f"{path}: made for another world, stored views or heldout section; "
-            "run 'dvc repro heldout'"
-        )
+    yardstick = read_json(path, "heldout", Yardstick)
+    if yardstick["definition"] != json.loads(json.dumps(definition(world, views, p))):
+        raise damaged(path, "made for another world, stored views or heldout section", "heldout")
     return yardstick

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import numpy as np
+from pydantic import Field
+
+from homing.files import FileModel
 
 WINDOW = 50
 """Episodes averaged at the start and end of a trial; the convergence test asks the last
@@ -13,6 +18,41 @@ def from_training_start(rows: list[dict]) -> list[dict]:
     """The episodes that began at the training start (all of them under the paper's protocol):
     the ones whose steps compare with the training start's shortest path."""
     return [r for r in rows if r.get("from_training_start", 1)]
+
+
+Count = Annotated[int, Field(ge=0)]
+Number = Annotated[float, Field(ge=0)]
+Measured = Annotated[float, Field(ge=0, allow_inf_nan=True)]
+"""NaN where a trial had no episode from the training start (exploring starts)."""
+
+
+class TrialSummary(FileModel):
+    episodes: Count
+    episodes_from_training_start: Count
+    window: Count
+    first_mean_steps: Measured
+    last_mean_steps: Measured
+    converged: bool
+    home_rate_last: Annotated[float, Field(ge=0, le=1, allow_inf_nan=True)]
+    total_steps: Count
+    convergence_possible: bool
+
+
+class TrainMetrics(FileModel):
+    """The schema of data/metrics/train.json (``run_summary`` and the train stage's config)."""
+
+    trials: Annotated[
+        dict[Annotated[str, Field(pattern="^[0-9]+$")], TrialSummary], Field(min_length=1)
+    ]
+    converged_trials: Count
+    convergence_possible_trials: Count
+    n_trials: Count
+    last_mean_steps: Measured
+    last_mean_over_shortest: Measured
+    shortest_path_steps: Annotated[int, Field(ge=1)]
+    fewest_steps_home: Count
+    total_steps: Count
+    config: str
 
 
 def trial_summary(rows: list[dict], window: int = WINDOW) -> dict:
