@@ -125,9 +125,9 @@ termination:
   views: null                      # ours: all m = 7 stored views (a list of indices: a subset)
 
 starts:                            # where a training episode begins (section V: the training start)
-  rule: fixed                      # fixed (the paper) | exploring | curriculum | mixture; the
-                                   #   mixture led a two-seed screen, not yet run at paper scale
-                                   #   (docs/notebook.md, 2026-12-16: training starts screened)
+  rule: mixture                    # fixed (the paper) | exploring | curriculum | mixture (ours:
+                                   #   it led the screen of the four, docs/notebook.md, 2026-12-16:
+                                   #   training starts screened)
   p_fixed: 0.5                     # ours, mixture: probability of the training start
   radius0: 0.25                    # ours, curriculum: first starts within this of home (m)
   growth: 0.01                     # ours, curriculum: metres more per episode that got home
