@@ -1,0 +1,1 @@
+"""Baselines our learner is compared with."""

@@ -1,0 +1,252 @@
+"""Deep-RL baselines (Stable-Baselines3): PPO on the camera image with the stored views as
+the goal (CnnPolicy), and PPO and DQN on our RBF features φ (MlpPolicy).
+
+Each trains on the env our learner trains on (same reward, termination, step limit and
+starts, ``gym_wrappers``) for a budget of env steps, saving the model at a few evenly spaced
+step counts so that held-out success can be drawn against env steps. ``load_policy`` turns a
+saved model into a policy with ``reset()`` / ``act(obs, info)``, greedy
+(``predict(deterministic=True)``). Same spec, same seed: the same weights, byte for byte.
+
+Layout of a run directory::
+
+    deep.json                 kind, downsample, the saved step counts
+    model_<steps>.zip         SB3's save at that many env steps
+    vision_<steps>.npz        σ statistics then (features kinds: φ depends on them)
+
+Saves are at 0 env steps (untrained) and ``saves`` evenly spaced counts up to the budget.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any, Literal
+
+import numpy as np
+from pydantic import Field
+
+from homing.experiment.spec import RunSpec
+from homing.params import Strict
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+
+    from homing.vision import HomingVision
+
+Kind = Literal["ppo_cnn", "ppo_mlp", "dqn_mlp"]
+"""ppo_cnn: PPO, CnnPolicy, pixels + goal; ppo_mlp / dqn_mlp: PPO / DQN, MlpPolicy, φ."""
+MANIFEST = "deep.json"
+Positive = Annotated[float, Field(gt=0)]
+Fraction = Annotated[float, Field(ge=0, le=1)]
+
+
+class PPOConfig(Strict):
+    """PPO's settings; every default is Stable-Baselines3 2.9's own."""
+
+    n_steps: Annotated[int, Field(ge=2)] = 2048
+    batch_size: Annotated[int, Field(ge=2)] = 64
+    n_epochs: Annotated[int, Field(ge=1)] = 10
+    learning_rate: Positive = 3e-4
+    gamma: Fraction = 0.99
+    gae_lambda: Fraction = 0.95
+    clip_range: Positive = 0.2
+    ent_coef: Annotated[float, Field(ge=0)] = 0.0
+    vf_coef: Positive = 0.5
+    max_grad_norm: Positive = 0.5
+
+
+class DQNConfig(Strict):
+    """DQN's settings; every default is Stable-Baselines3 2.9's own."""
+
+    learning_rate: Positive = 1e-4
+    buffer_size: Annotated[int, Field(ge=1)] = 1_000_000
+    learning_starts: Annotated[int, Field(ge=0)] = 100
+    batch_size: Annotated[int, Field(ge=1)] = 32
+    gamma: Fraction = 0.99
+    train_freq: Annotated[int, Field(ge=1)] = 4
+    gradient_steps: Annotated[int, Field(ge=1)] = 1
+    target_update_interval: Annotated[int, Field(ge=1)] = 10_000
+    exploration_fraction: Fraction = 0.1
+    exploration_initial_eps: Fraction = 1.0
+    exploration_final_eps: Fraction = 0.05
+
+
+@dataclass(frozen=True, kw_only=True)
+class DeepSpec(RunSpec):
+    """One deep baseline's training run into ``out`` (pickles, like a TrialSpec)."""
+
+    kind: Kind
+    algo: PPOConfig | DQNConfig
+    """PPOConfig for the ppo kinds, DQNConfig for dqn_mlp."""
+    seed: int
+    budget: int
+    """Env steps of training."""
+    saves: int
+    """Models saved at budget × k / saves, k = 0..saves (untrained first, final last)."""
+    near: tuple[float, float]
+    """The termination region (calibrate's near radius, heading): no start is drawn inside."""
+    downsample: int = 1
+    """ppo_cnn: images shrunk by this factor per side (``gym_wrappers.GoalStack``)."""
+
+    def __post_init__(self) -> None:
+        want = DQNConfig if self.kind == "dqn_mlp" else PPOConfig
+        if not isinstance(self.algo, want):
+            raise ValueError(f"{self.kind} takes a {want.__name__}, got {type(self.algo).__name__}")
+        if self.budget < self.saves or self.saves < 1:
+            raise ValueError(
+                f"budget {self.budget} and saves {self.saves}: need 1 <= saves <= budget"
+            )
+
+
+def save_steps(budget: int, saves: int) -> list[int]:
+    """The env-step counts a run saves its model at: 0 (untrained, where a sample-efficiency
+    curve begins), then ``saves`` evenly spaced, the budget last."""
+    return [budget * k // saves for k in range(saves + 1)]
+
+
+def model_path(out: Path, steps: int) -> Path:
+    return Path(out) / f"model_{steps:08d}.zip"
+
+
+def vision_path(out: Path, steps: int) -> Path:
+    return Path(out) / f"vision_{steps:08d}.npz"
+
+
+def stored_images(spec: RunSpec) -> list[np.ndarray]:
+    """The stored views' images the spec's variant compares with."""
+    from homing.experiment.build import used_views
+    from homing.sim import snapshots as snaps
+
+    images, _ = snaps.load(spec.snapshots)
+    return used_views(spec.variant, images)
+
+
+def make_training_env(spec: DeepSpec) -> tuple[gym.Env, HomingVision]:
+    """The env SB3 trains on, and the vision whose σ the features depend on."""
+    from homing.baselines.gym_wrappers import (
+        FeaturesObs,
+        GoalStack,
+        PixelsGoalObs,
+        TrainingStarts,
+    )
+    from homing.experiment.starts import StartSampler
+
+    # learn_sigma: σ (eq. 19) grows with every view, as in our learner's trials.
+    x = spec.experiment(1, spec.seed, learn_sigma=True)
+    starts = StartSampler(spec.variant.starts, x.world, x.views, spec.near, spec.seed)
+    env: gym.Env = TrainingStarts(x.env, starts)
+    if spec.kind == "ppo_cnn":
+        env = PixelsGoalObs(env, GoalStack(stored_images(spec), spec.downsample))
+    else:
+        env = FeaturesObs(env, x.vision.n_features)
+    return env, x.vision
+
+
+def seed_everything(seed: int) -> None:
+    """One CPU thread and every generator seeded: a run's bytes follow from its seed."""
+    import torch
+    from stable_baselines3.common.utils import set_random_seed
+
+    torch.set_num_threads(1)
+    set_random_seed(seed)
+
+
+def _model(spec: DeepSpec, env: gym.Env):
+    from stable_baselines3 import DQN, PPO
+
+    common: dict[str, Any] = dict(seed=spec.seed, device="cpu", verbose=0)
+    if spec.kind == "dqn_mlp":
+        return DQN("MlpPolicy", env, **spec.algo.model_dump(), **common)
+    policy = "CnnPolicy" if spec.kind == "ppo_cnn" else "MlpPolicy"
+    return PPO(policy, env, **spec.algo.model_dump(), **common)
+
+
+def train(spec: DeepSpec) -> list[Path]:
+    """Train ``spec.kind`` for ``spec.budget`` env steps into ``spec.out``; returns the saved
+    models' paths, in step order (the last is the final model)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    seed_everything(spec.seed)
+    out = Path(spec.out)
+    out.mkdir(parents=True, exist_ok=True)
+    env, vision = make_training_env(spec)
+    model = _model(spec, env)
+    due = save_steps(spec.budget, spec.saves)
+
+    class SaveAt(BaseCallback):
+        """Saves the model and σ the moment the env-step count reaches each of ``due``."""
+
+        def _save_due(self) -> None:
+            while due and self.num_timesteps >= due[0]:
+                steps = due.pop(0)
+                self.model.save(model_path(out, steps))
+                np.savez(vision_path(out, steps), **vision.state_dict())
+
+        def _on_training_start(self) -> None:
+            self._save_due()  # step 0: the untrained model
+
+        def _on_step(self) -> bool:
+            self._save_due()
+            return True
+
+    model.learn(total_timesteps=spec.budget, callback=SaveAt(), progress_bar=False)
+    env.close()
+    steps = save_steps(spec.budget, spec.saves)
+    manifest = {"kind": spec.kind, "downsample": spec.downsample, "steps": steps}
+    (out / MANIFEST).write_text(json.dumps(manifest, indent=1) + "\n")
+    return [model_path(out, s) for s in steps]
+
+
+class DeepPolicy:
+    """A trained SB3 model as a policy for ``run_episode``: greedy, no state between steps.
+
+    Features kinds compute φ from the image with their own copy of the vision, its σ as
+    saved with the model (the env's vision may hold another σ); ``ppo_cnn`` stacks the
+    image with the stored views as in training."""
+
+    def __init__(self, model, kind: Kind, encode):
+        self.model, self.kind, self._encode = model, kind, encode
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, obs: np.ndarray, info: dict) -> int:
+        action, _ = self.model.predict(self._encode(obs), deterministic=True)
+        return int(action)
+
+
+def saved_steps(out: Path) -> list[int]:
+    """The env-step counts ``out``'s run saved models at."""
+    return list(json.loads((Path(out) / MANIFEST).read_text())["steps"])
+
+
+def load_policy(
+    out: Path, steps: int, vision: HomingVision, stored_views: list[np.ndarray]
+) -> DeepPolicy:
+    """The policy saved in run directory ``out`` at ``steps`` env steps.
+
+    ``vision`` and ``stored_views``: the evaluation experiment's (``Experiment.vision``,
+    ``stored_images(spec)``); ``vision`` is copied, never changed."""
+    import copy
+
+    from stable_baselines3 import DQN, PPO
+
+    from homing.baselines.gym_wrappers import GoalStack
+
+    seed_everything(0)  # predict draws nothing when deterministic; one thread as in training
+    manifest = json.loads((Path(out) / MANIFEST).read_text())
+    kind: Kind = manifest["kind"]
+    cls = DQN if kind == "dqn_mlp" else PPO
+    model = cls.load(model_path(out, steps), device="cpu")
+    if kind == "ppo_cnn":
+        stack = GoalStack(stored_views, manifest["downsample"])
+        return DeepPolicy(model, kind, stack)
+    own = copy.deepcopy(vision)
+    with np.load(vision_path(out, steps)) as data:
+        own.load_state_dict({k: data[k] for k in data.files})
+
+    def features(image: np.ndarray) -> np.ndarray:
+        return own.observe(image, update_sigma=False).phi.astype(np.float32)
+
+    return DeepPolicy(model, kind, features)
