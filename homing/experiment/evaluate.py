@@ -74,6 +74,7 @@ def trained_run(path: Path, params: Params) -> TrainedRun:
     """Read a run directory; one HomingError naming what is wrong (missing, partly trained,
     another world than ``params``')."""
     from homing.experiment.build import thresholds_for
+    from homing.experiment.train import read_checkpoint, read_stamp
     from homing.params import validate
     from homing.records import find_episode, read_meta
 
@@ -109,17 +110,16 @@ def trained_run(path: Path, params: Params) -> TrainedRun:
         )
     episodes = []
     for k in found:
-        with np.load(checkpoint_path(path, k)) as ckpt:
-            done = int(ckpt["next_episode"])
-            planned = json.loads(str(ckpt["agent/meta"]))["config"]["final_episode"]
+        ckpt = read_checkpoint(checkpoint_path(path, k))  # checked: one line if damaged
+        done = int(ckpt["next_episode"])
+        planned = json.loads(str(ckpt["agent/meta"]))["config"]["final_episode"]
         if done < planned:
             raise HomingError(
                 f"{checkpoint_path(path, k)}: trained {done} of {planned} episodes; finish "
                 "training first"
             )
         episodes.append(planned)
-    stamp = path / "run.json"
-    fingerprint = json.loads(stamp.read_text()).get("fingerprint", "") if stamp.is_file() else ""
+    fingerprint = read_stamp(path / "run.json") or ""
     return TrainedRun(
         path=path,
         name=str(recorded.get("train", {}).get("config") or path.name),
