@@ -176,6 +176,41 @@ stages:
       - data/metrics/ablation.json:
           cache: false
 
+  baselines:                       # policies that do not learn, on the same yardstick
+    cmd: >-
+      python pipeline/baselines.py --params params.yaml --snapshots data/snapshots
+      --thresholds data/calibration/thresholds.json --heldout data/heldout/yardstick.json
+      --out data/baselines --metrics data/metrics/baselines.json
+    deps:
+      - pipeline/baselines.py
+      - homing/actions.py
+      - homing/params.py
+      - homing/baselines
+      - homing/experiment
+      - homing/sim
+      - homing/vision
+      - data/snapshots
+      - data/calibration/thresholds.json
+      - data/heldout/yardstick.json
+    params:
+      - world
+      - features
+      - agent
+      - reward
+      - termination
+      - starts
+      - paper
+      - train.config
+      - heldout
+      - evaluate
+      - baselines
+    outs:
+      - data/baselines:
+          push: false
+    metrics:
+      - data/metrics/baselines.json:
+          cache: false
+
   analyze:
     cmd: >-
       python pipeline/analyze.py --params params.yaml --data data --figures data/figures
@@ -194,6 +229,7 @@ stages:
       - data/evaluate
       - data/metrics/train.json
       - data/metrics/evaluate.json
+      - data/metrics/baselines.json
     params:
       - world
       - calibrate

@@ -202,6 +202,17 @@ ablation:                          # ours, the paper, and ours with one change o
     fixed_start: {starts: {rule: fixed}}                       # section V: the training start only
   log: {jpeg_quality: 75, phi_dtype: float16}
 
+baselines:                         # ours: policies that do not learn, on the yardstick (homing/baselines/)
+  run: [random_walk, descent_jdm, descent_rms, planner]
+  seeds: [0, 1, 2]                 # random walk: one run per seed (the interval); descent and the
+                                   #   planner are deterministic: one run, with the first seed
+  catchment: [descent_jdm]         # these also run the catchment grid (each grid costs ~1 min)
+  workers: 2
+  descent: {turn: alternate, tolerance: 0.0}   # Zeil et al.'s run-down: forward while the
+                                   #   difference falls, else a turn (sides alternate by bout)
+  planner: {refinements: 3, replan_distance: 0.02}   # plan again, tolerances halved, where a plan
+                                   #   ends without the JDM terminating; replan if displaced
+
 analyze:
   smooth: 10                       # moving mean over this many episodes in Fig. 5
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)

@@ -41,6 +41,7 @@ TINY = {
         "window": 1,
         "variants": {"ours": {}, "paper": {"preset": "paper"}},
     },
+    "baselines": {"seeds": [0, 1], "catchment": ["descent_jdm"]},
     "analyze": {"smooth": 1},
 }
 

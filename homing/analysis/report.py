@@ -80,9 +80,11 @@ def render(
     sigma: dict,
     meta: dict,
     compare: dict[str, dict | None] | None = None,
+    baselines: dict | None = None,
 ) -> str:
     """The report as Markdown (figures are linked relative to data/). ``compare``: other runs'
-    yardstick metrics by label (None: listed in analyze.compare, but missing)."""
+    yardstick metrics by label (None: listed in analyze.compare, but missing); ``baselines``:
+    data/metrics/baselines.json (None: not measured)."""
     n = train["n_trials"]
     sp = train["shortest_path_steps"]
     g, f = evaluate.get("greedy", {}), evaluate.get("final", {})
@@ -155,6 +157,7 @@ def render(
         "",
     ]
     lines += _comparison(train, evaluate, compare or {})
+    lines += _baselines(evaluate, baselines)
     lines += [
         "## Thresholds (stage `calibrate`)",
         "",
@@ -275,6 +278,74 @@ def _comparison(train: dict, evaluate: dict, compare: dict[str, dict | None]) ->
             'Train one and measure it on this yardstick as README, "Measuring another run", shows; '
             "listed in `analyze.compare`, it appears in this table.",
         ]
+    return lines + [""]
+
+
+def _bounds(e: dict) -> tuple[float, float]:
+    """An estimate's interval, or its value twice where it has none (one run)."""
+    lo, hi = e.get("ci_low"), e.get("ci_high")
+    return (e["mean"], e["mean"]) if lo is None else (lo, hi)
+
+
+def _stands(ours: dict | None, theirs: dict | None, pct: bool = True) -> str:
+    """Where ours stands against a baseline on one figure, from the two intervals."""
+    if not ours or not theirs or ours.get("mean") is None or theirs.get("mean") is None:
+        return "not comparable (not measured)"
+    (olo, ohi), (tlo, thi) = _bounds(ours), _bounds(theirs)
+    gap = ours["mean"] - theirs["mean"]
+    size = f"{100 * gap:+.0f} points" if pct else f"{gap:+.2f}"
+    if olo > thi:
+        return f"above ({size}; the intervals do not overlap)"
+    if ohi < tlo:
+        return f"below ({size}; the intervals do not overlap)"
+    return f"not distinguishable ({size}; the intervals overlap)"
+
+
+def _baselines(evaluate: dict, baselines: dict | None) -> list[str]:
+    """Ours (greedy and final) and every baseline on the held-out starts, and where ours stands."""
+    lines = ["## Ours against the baselines on the held-out yardstick", ""]
+    if not baselines:
+        return lines + ["The baselines were not measured (stage `baselines`).", ""]
+    names = [k for k in baselines if k != "settings"]
+    s = baselines["settings"]
+    lines += [
+        f"Every policy from the same {evaluate.get('greedy', {}).get('heldout', {}).get('starts', '–')} "
+        f"held-out starts, at most {s['max_episode_steps']} steps, judged by one rule (the JDM of "
+        f"configuration `{s['configuration']}` ended the episode within {s['success_radius_m'] * 100:.0f} cm / "
+        f"{s['success_heading_deg']:.0f}° of a stored view). Ours: intervals over trained trials; a "
+        "stochastic baseline: over its seeds; a deterministic one runs once and has no interval.",
+        "",
+        "| policy | runs | success from the held-out starts | SPL | path / shortest on successes | "
+        "false terminations | catchment |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    rows = {f"ours, {q}": evaluate.get(q) for q in ("greedy", "final")}
+    rows |= {n: baselines[n] for n in names}
+    for label, e in rows.items():
+        if not e:
+            continue
+        h = e["heldout"]
+        runs = e["trials"] if label.startswith("ours") else len(e["seeds"])
+        kind = "trials" if label.startswith("ours") else ("seeds" if e["stochastic"] else "run")
+        catch = (
+            e.get("catchment")
+            if not label.startswith("ours")
+            else (evaluate.get("catchment") if label == "ours, greedy" else None)
+        )
+        what = "" if label.startswith("ours") else f" ({e['what']})"
+        lines.append(
+            f"| {label}{what} | {runs} {kind} | {_ci(h['success'])} | {_ci(h['spl'], False)} | "
+            f"{_ci(h['path_ratio_success'], False)} | {h['false_terminations']} | "
+            f"{_ci(catch['share']) if catch else 'not run'} |"
+        )
+    g = evaluate.get("greedy", {}).get("heldout")
+    lines += ["", "Where ours (greedy) stands, from the numbers above:", ""]
+    for n in names:
+        h = baselines[n]["heldout"]
+        lines.append(
+            f"- against `{n}`: held-out success {_stands(g and g['success'], h['success'])}; "
+            f"SPL {_stands(g and g['spl'], h['spl'], pct=False)}."
+        )
     return lines + [""]
 
 

@@ -113,4 +113,6 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
         "last_over_shortest": interval(over, p.confidence, p.resamples, p.seed).as_dict(),
     }
     used = calibrated_for(variant, thresholds)  # a subset of the stored views has its own ψ, ψ′
-    return render(train_metrics, evaluate_metrics, used, sigma_change, meta, compare)
+    base = data / "metrics/baselines.json"
+    baselines = read_json(base) if base.is_file() else None
+    return render(train_metrics, evaluate_metrics, used, sigma_change, meta, compare, baselines)

@@ -186,6 +186,57 @@ class AblationParams(Strict):
     log: LogParams
 
 
+class DescentParams(Strict):
+    """The run-down's settings (homing/baselines/descent.py)."""
+
+    turn: Literal["left", "right", "alternate"]
+    """Which turning action when the difference rose: one side, or sides alternating by bout."""
+    tolerance: Annotated[float, Field(ge=0)]
+    """A fall smaller than this counts as a rise (0: any fall keeps it going forward)."""
+
+
+class PlannerBaselineParams(Strict):
+    """The planner baseline's settings (homing/baselines/planner.py)."""
+
+    refinements: Annotated[int, Field(ge=0, le=6)]
+    """Where a plan ends without the JDM terminating, plan again with the tolerances halved,
+    up to this many times."""
+    replan_distance: Annotated[float, Field(gt=0)]
+    """Plan again when the robot is this far (m) from where the plan put it (an abduction)."""
+
+
+class BaselinesParams(Strict):
+    """Section ``baselines``: policies that do not learn, on the yardstick with the evaluate
+    stage's step limit, abduction and intervals (homing/baselines/)."""
+
+    run: Annotated[list[str], Field(min_length=1)]
+    """Which baselines (names in homing.baselines.BASELINES)."""
+    seeds: Seeds
+    """A stochastic baseline runs once per seed (the interval is over them); a deterministic
+    one runs once, with the first."""
+    catchment: list[str]
+    """Baselines that also run the catchment grid (each one of ``run``)."""
+    workers: Workers
+    descent: DescentParams
+    planner: PlannerBaselineParams
+
+    @model_validator(mode="after")
+    def _known(self) -> BaselinesParams:
+        from homing.baselines import BASELINES
+
+        for name in self.run:
+            if name not in BASELINES:
+                raise ValueError(f"run: unknown baseline '{name}'; choose from {list(BASELINES)}")
+        if len(set(self.run)) != len(self.run):
+            raise ValueError("run: each baseline once")
+        for name in self.catchment:
+            if name not in self.run:
+                raise ValueError(f"catchment: '{name}' is not in baselines.run")
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ValueError("seeds: must be distinct")
+        return self
+
+
 class ExecutorParams(Strict):
     """Section ``executor``: where trials and evaluations run. No result depends on it (the
     same seeds give the same bytes under either backend), so no run records it and no stage
@@ -252,6 +303,7 @@ class Params(Strict):
     heldout: HeldoutParams
     evaluate: EvaluateParams
     ablation: AblationParams
+    baselines: BaselinesParams
     analyze: AnalyzeParams
     executor: ExecutorParams
 

@@ -34,8 +34,10 @@ from homing.sim.config import Pose2D
 from homing.vision import FeaturesConfig
 
 if TYPE_CHECKING:
+    from homing.baselines.policy import Policy
     from homing.experiment.build import Experiment
     from homing.experiment.inputs import Inputs
+    from homing.learner import SarsaLambda
 
 POLICIES = ("greedy", "final")
 
@@ -144,45 +146,81 @@ class Outcome:
     """(steps + 1, 3) poses from where homing starts."""
 
 
+class Greedy:
+    """The trained learner's greedy policy: argmax_a Q(φ, a), no learning."""
+
+    def __init__(self, agent: SarsaLambda):
+        self.agent = agent
+        self.choice: dict[str, Any] = {}
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, obs: np.ndarray, info: dict[str, Any]) -> int:
+        q = self.agent.q_values(info["measures"].phi)
+        action = int(np.argmax(q))
+        self.choice = dict(q=q, exploratory=False, epsilon=0.0)
+        return action
+
+
+class Final:
+    """The paper's final policy: ε-greedy + Gibbs (eq. 15–17) at ``epsilon``, drawn from
+    ``rng`` (which runs on across episodes), no learning."""
+
+    def __init__(self, agent: SarsaLambda, epsilon: float, rng: np.random.Generator):
+        self.agent, self.epsilon, self.rng = agent, epsilon, rng
+        self.choice: dict[str, Any] = {}
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, obs: np.ndarray, info: dict[str, Any]) -> int:
+        from homing.learner import action_probabilities, sample_action
+
+        cfg = self.agent.config
+        q = self.agent.q_values(info["measures"].phi)
+        probs = action_probabilities(q, self.epsilon, cfg.temperature, cfg.policy)
+        action = sample_action(probs, self.rng)
+        self.choice = dict(q=q, exploratory=bool(q[action] < q.max()), epsilon=self.epsilon)
+        return action
+
+
+def learner_policy(name: str, agent: SarsaLambda, epsilon: float, rng) -> Greedy | Final:
+    """The trained learner's policy called ``name`` ('greedy' or 'final')."""
+    return Greedy(agent) if name == "greedy" else Final(agent, epsilon, rng)
+
+
 def run_episode(
     x: Experiment,
     pose: tuple[float, float, float],
-    policy: str,
-    epsilon: float = 0.0,
-    rng: np.random.Generator | None = None,
+    policy: Policy,
     displaced_to: tuple[float, float, float] | None = None,
     abduct_after: int = 0,
     log=None,
 ) -> Outcome:
-    """One episode of a trained learner, without learning: greedy, or the final policy
-    (ε-greedy + Gibbs at ``epsilon``). With ``displaced_to`` the robot is put down there
-    after ``abduct_after`` steps (an abduction). ``log``: an open EpisodeWriter, or None."""
+    """One episode of ``policy`` (homing.baselines.policy) from ``pose``. With ``displaced_to``
+    the robot is put down there after ``abduct_after`` steps (an abduction; the policy is
+    not told). ``log``: an open EpisodeWriter, or None (a logged policy sets ``choice``)."""
     from homing.experiment.task import step_record
-    from homing.learner import action_probabilities, sample_action
 
-    agent, env, vision, cfg = x.agent, x.env, x.vision, x.agent.config
+    env, vision = x.env, x.vision
+    policy.reset()
     obs, info = env.reset(options={"pose": pose})
-    m = info["measures"]
     poses, displaced_at = [info["pose"]], None
     t = 0
     while True:
         t += 1
         if displaced_to is not None and t == abduct_after + 1:
-            m = vision.observe(env.unwrapped.place(*displaced_to), update_sigma=False)
+            obs = env.unwrapped.place(*displaced_to)
+            m = vision.observe(obs, update_sigma=False)
+            info = {**info, "measures": m, "pose": np.array(displaced_to)}
             poses, displaced_at = [np.array(displaced_to)], t
-        q = agent.q_values(m.phi)
-        if policy == "greedy":
-            action, exploratory, eps = int(np.argmax(q)), False, 0.0
-        else:
-            probs = action_probabilities(q, epsilon, cfg.temperature, cfg.policy)
-            action = sample_action(probs, rng)
-            exploratory, eps = bool(q[action] < q.max()), epsilon
+        action = policy.act(obs, info)
         obs, _, terminated, truncated, info = env.step(action)
         truncated = truncated and not terminated  # home on the last step is home
-        m = info["measures"]
         poses.append(info["pose"])
         if log is not None:
-            choice = dict(action=action, q=q, exploratory=exploratory, epsilon=eps)
+            choice = dict(action=action, **policy.choice)
             log.write_step(step_record(t, obs, info, terminated, truncated, alpha=0.0, **choice))
         if terminated or truncated:
             break
@@ -207,6 +245,46 @@ def spl(success: np.ndarray, shortest: np.ndarray, taken: np.ndarray) -> float:
     ok = np.isfinite(shortest)
     ratio = np.where(ok, shortest / np.maximum(np.maximum(taken, shortest), 1e-9), 0.0)
     return float(np.mean(success * ratio)) if len(success) else math.nan
+
+
+def judged(o: Outcome, views: list[Pose2D], h: HeldoutParams) -> dict[str, Any]:
+    """The success rule: the JDM ended the episode and the robot is in the success region."""
+    home = at_home(views, o.poses[-1], h.success_radius, h.success_heading_deg)
+    return {
+        "terminated": o.terminated,
+        "success": o.terminated and home,
+        "false_termination": o.terminated and not home,
+        "steps": o.steps,
+    }
+
+
+def start_row(
+    trial: int, policy: str, s: dict, o: Outcome, views: list[Pose2D], h: HeldoutParams
+) -> dict[str, Any]:
+    """One episode from a yardstick start (``s``), judged: a row of episodes.tsv."""
+    last = o.poses[-1]
+    return {
+        "trial": trial,
+        "policy": policy,
+        "start": s["index"],
+        "kind": s["kind"],
+        "home_in_view": s["home_in_view"],
+        "home_distance_m": s["home_distance_m"],
+        **judged(o, views, h),
+        "path_m": path_length(o.poses),
+        "shortest_steps": s["shortest_steps"],
+        "shortest_m": math.nan if s["shortest_m"] is None else s["shortest_m"],
+        "final_distance": float(min(math.hypot(last[0] - v.x, last[1] - v.y) for v in views)),
+    }
+
+
+def grid_row(
+    trial: int, index: int, pose, o: Outcome, views: list[Pose2D], h: HeldoutParams
+) -> dict[str, Any]:
+    """One episode from a catchment-grid pose, judged: a row of catchment.tsv."""
+    return {"trial": trial, "pose": index, "x": pose[0], "y": pose[1], "yaw": pose[2]} | judged(
+        o, views, h
+    )
 
 
 # ---- one trial's evaluation (a worker's job) ------------------------------------------------
@@ -245,15 +323,7 @@ def run_evaluation(spec: EvalSpec, progress=None) -> dict[str, list[dict]]:
     rng = np.random.default_rng([p.seed, spec.trial])
     out: dict[str, list[dict]] = {"episodes": [], "catchment": []}
 
-    def judged(o: Outcome) -> dict[str, Any]:
-        home = at_home(spec.judge_views, o.poses[-1], h.success_radius, h.success_heading_deg)
-        return {
-            "terminated": o.terminated,
-            "success": o.terminated and home,
-            "false_termination": o.terminated and not home,
-            "steps": o.steps,
-        }
-
+    policies = {q: learner_policy(q, x.agent, final_epsilon, rng) for q in POLICIES}
     done = 0
     for policy in p.policies if spec.starts else ():
         for s in spec.starts:
@@ -267,34 +337,14 @@ def run_evaluation(spec: EvalSpec, progress=None) -> dict[str, list[dict]]:
             recorder = RunRecorder(spec.out / "logs" / policy, meta, **spec.log.model_dump())
             displaced = tuple(s["displaced_to"]) if s["displaced_to"] else None
             with recorder.episode(spec.trial, s["index"]) as log:
-                o = run_episode(x, pose, policy, final_epsilon, rng, displaced, p.abduct_after, log)
-            last = o.poses[-1]
-            out["episodes"].append(
-                {
-                    "trial": spec.trial,
-                    "policy": policy,
-                    "start": s["index"],
-                    "kind": s["kind"],
-                    "home_in_view": s["home_in_view"],
-                    "home_distance_m": s["home_distance_m"],
-                    **judged(o),
-                    "path_m": path_length(o.poses),
-                    "shortest_steps": s["shortest_steps"],
-                    "shortest_m": math.nan if s["shortest_m"] is None else s["shortest_m"],
-                    "final_distance": float(
-                        min(math.hypot(last[0] - v.x, last[1] - v.y) for v in spec.judge_views)
-                    ),
-                }
-            )
+                o = run_episode(x, pose, policies[policy], displaced, p.abduct_after, log)
+            out["episodes"].append(start_row(spec.trial, policy, s, o, spec.judge_views, h))
             done += 1
             if progress:
                 progress("episode", spec.trial, done - 1, o.steps)
     for index, pose in spec.grid:
-        o = run_episode(x, pose, "greedy")
-        out["catchment"].append(
-            {"trial": spec.trial, "pose": index, "x": pose[0], "y": pose[1], "yaw": pose[2]}
-            | judged(o)
-        )
+        o = run_episode(x, pose, policies["greedy"])
+        out["catchment"].append(grid_row(spec.trial, index, pose, o, spec.judge_views, h))
         done += 1
         if progress:
             progress("episode", spec.trial, done - 1, o.steps)
@@ -339,7 +389,9 @@ def summarise(rows: list[dict], trials: list[int], p: EvaluateParams) -> dict:
 
     out: dict = {}
     edges = [0.0, *p.distance_edges, math.inf]
-    for policy in [q for q in POLICIES if any(r["policy"] == q for r in rows)]:
+    named = [q for q in POLICIES if any(r["policy"] == q for r in rows)]
+    others = [q for q in dict.fromkeys(r["policy"] for r in rows) if q not in POLICIES]
+    for policy in named + others:  # the learner's policies, then any other (a baseline)
         rs = [r for r in rows if r["policy"] == policy]
         kinds = {k: [r for r in rs if r["kind"] == k] for k in ("training", "heldout", "abduction")}
         held, train = kinds["heldout"], kinds["training"]

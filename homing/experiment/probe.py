@@ -125,7 +125,7 @@ def probe(
     import numpy as np
 
     from homing.experiment.build import build_experiment
-    from homing.experiment.evaluate import checkpoint_path, run_episode
+    from homing.experiment.evaluate import checkpoint_path, learner_policy, run_episode
     from homing.experiment.train import load_checkpoint
     from homing.records import RunMeta, RunRecorder, episode_path
 
@@ -153,6 +153,7 @@ def probe(
     meta = RunMeta(recorded, p.seed, arena, step_period=world.actions.control_period)
     rng = np.random.default_rng([p.seed, trial])
     with RunRecorder(root, meta, **params.train.log.model_dump()).episode(trial, 0) as log:
-        outcome = run_episode(x, pose, policy, x.agent.episode_epsilon, rng, log=log)
+        chosen = learner_policy(policy, x.agent, x.agent.episode_epsilon, rng)
+        outcome = run_episode(x, pose, chosen, log=log)
     x.env.close()
     return outcome, episode_path(root, trial, 0)

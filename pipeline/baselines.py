@@ -1,0 +1,51 @@
+"""Stage `baselines`: policies that do not learn (random walk, image-difference descent, the
+planner) on the held-out yardstick, judged and summarised as the evaluate stage does."""
+
+import json
+from pathlib import Path
+
+from homing.errors import exit_on_error
+from homing.experiment.baselines import baselines
+from homing.experiment.inputs import Inputs, stage_parser
+from homing.experiment.train import write_tsv
+
+
+def _ci(e: dict) -> str:
+    if e["mean"] is None:
+        return "–"
+    if e["ci_low"] is None:
+        return f"{e['mean']:.2f}"
+    return f"{e['mean']:.2f} [{e['ci_low']:.2f}, {e['ci_high']:.2f}]"
+
+
+@exit_on_error
+def main() -> None:
+    parser = stage_parser(__doc__)
+    parser.add_argument("--heldout", type=Path, required=True, help="the heldout stage's yardstick")
+    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--metrics", type=Path, required=True)
+    args = parser.parse_args()
+
+    inputs = Inputs.from_args(args)
+    result = baselines(inputs, args.heldout, args.out)
+
+    args.out.mkdir(parents=True, exist_ok=True)  # episodes are not logged: only the tables
+    write_tsv(args.out / "episodes.tsv", result.rows)
+    if result.catchment:
+        write_tsv(args.out / "catchment.tsv", result.catchment)
+    args.metrics.parent.mkdir(parents=True, exist_ok=True)
+    args.metrics.write_text(json.dumps(result.summary, indent=2) + "\n")
+    for name in inputs.params.baselines.run:
+        e = result.summary[name]
+        line = (
+            f"baselines[{name}, {len(e['seeds'])} run(s)]: held-out success "
+            f"{_ci(e['heldout']['success'])}, SPL {_ci(e['heldout']['spl'])}, "
+            f"false terminations {e['false_terminations']}"
+        )
+        if e["catchment"]:
+            line += f", catchment {_ci(e['catchment']['share'])} of the grid"
+        print(line)
+
+
+if __name__ == "__main__":
+    main()
