@@ -332,7 +332,7 @@ def _baselines(evaluate: dict, baselines: dict | None) -> list[str]:
             if not label.startswith("ours")
             else (evaluate.get("catchment") if label == "ours, greedy" else None)
         )
-        what = "" if label.startswith("ours") else f" ({e['what']})"
+        what = "" if label.startswith("ours") else f": {e['what']}"
         lines.append(
             f"| {label}{what} | {runs} {kind} | {_ci(h['success'])} | {_ci(h['spl'], False)} | "
             f"{_ci(h['path_ratio_success'], False)} | {h['false_terminations']} | "
