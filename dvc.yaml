@@ -134,14 +134,14 @@ stages:
       - data/metrics/evaluate.json:
           cache: false
 
-  ablation:
+  study:                           # variants x seeds x episodes of study.design, ranked
     cmd: >-
-      python pipeline/ablation.py --params params.yaml --snapshots data/snapshots
-      --thresholds data/calibration/thresholds.json --train-metrics data/metrics/train.json
-      --out data/ablation --metrics data/metrics/ablation.json --report data/ablation.md
-      --figure data/ablation.png
+      python pipeline/study.py --params params.yaml --snapshots data/snapshots
+      --thresholds data/calibration/thresholds.json --heldout data/heldout/yardstick.json
+      --out data/study --metrics data/metrics/study.json --report data/study.md
+      --figure data/study.png
     deps:
-      - pipeline/ablation.py
+      - pipeline/study.py
       - homing/actions.py
       - homing/params.py
       - homing/experiment
@@ -153,7 +153,7 @@ stages:
       - homing/records
       - data/snapshots
       - data/calibration/thresholds.json
-      - data/metrics/train.json
+      - data/heldout/yardstick.json
     params:
       - world
       - features
@@ -162,18 +162,20 @@ stages:
       - termination
       - starts
       - paper
-      - ablation
+      - study
       - train.episodes
+      - heldout
+      - evaluate
     outs:
-      - data/ablation:
-          persist: true
+      - data/study:
+          persist: true            # a killed run resumes from its trials' last episodes
           push: false
-      - data/ablation.md:
+      - data/study.md:
           cache: false
-      - data/ablation.png:
+      - data/study.png:
           cache: false
     metrics:
-      - data/metrics/ablation.json:
+      - data/metrics/study.json:
           cache: false
 
   analyze:
@@ -194,6 +196,7 @@ stages:
       - data/evaluate
       - data/metrics/train.json
       - data/metrics/evaluate.json
+      - data/metrics/study.json
     params:
       - world
       - calibrate

@@ -1,4 +1,4 @@
-"""The ablation stage's set-up: schedules in absolute episodes, only current variants kept."""
+"""The study stage's set-up: schedules in absolute episodes, only current variants kept."""
 
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ def test_a_short_run_has_the_reference_runs_alpha_and_epsilon_episode_by_episode
         assert eps(short, episodes, episodes) > 1.5 * a.epsilon_min
 
 
-def test_the_ablation_output_keeps_only_the_variants_it_runs(tmp_path):
+def test_the_study_output_keeps_only_the_variants_it_runs(tmp_path):
     """A renamed variant's old trials must not linger in the persisted output."""
     from homing.experiment.train import remove_stale_runs
 

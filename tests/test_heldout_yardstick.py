@@ -84,7 +84,7 @@ def test_the_starts_have_their_own_seed(params):
         train={"seeds": [11, 12, 13]},
         evaluate={"seed": 5},
         agent={"gamma": 0.9},
-        ablation={"seeds": [7]},
+        study={"seed": 7, "max_episode_steps": 50},
     )
     assert poses(other_training) == base
     assert poses(with_changes(heldout={"seed": 1})) != base

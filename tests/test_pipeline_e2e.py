@@ -34,12 +34,19 @@ TINY = {
     "train": {"seeds": [0, 1], "episodes": 3, "max_episode_steps": 15, "workers": 2},
     "heldout": {"starts": 2, "abductions": 1, "catchment_spacing": 0.4, "catchment_headings": 2},
     "evaluate": {"abduct_after": 3, "max_episode_steps": 8, "catchment_trials": 1},
-    "ablation": {
-        "seeds": [5],
-        "episodes": 2,
+    "study": {
+        "design": "tiny",
+        "designs": {
+            "tiny": {
+                "variants": ["ours", "paper"],
+                "seeds": [5, 6],
+                "episodes": 2,
+                "window": 1,
+                "heldout_starts": 2,
+            }
+        },
         "max_episode_steps": 8,
-        "window": 1,
-        "variants": {"ours": {}, "paper": {"preset": "paper"}},
+        "resamples": 100,
     },
     "analyze": {"smooth": 1},
 }
@@ -81,17 +88,28 @@ def test_every_stage_writes_outputs_that_make_sense(project):
 
     ep = read_episode(logs[0], images=True)
     assert ep.images.shape[1:] == (48, 64, 3) and ep.phi.shape[1] == 7 * 3 * 86
-    paper_log = next((d / "ablation/paper/logs").rglob("*.mcap"))
+    paper_log = next((d / "study/paper/logs").rglob("*.mcap"))
     assert read_episode(paper_log).phi.shape[1] == 774  # m = 3: n = 774 as in section V-A
     assert 1 <= len(ep) <= 15
     evaluation = json.loads((d / "metrics/evaluate.json").read_text())
     for policy in ("greedy", "final"):
         assert evaluation[policy]["episodes"] == 2 * (1 + 2 + 1)
         assert 0 <= evaluation[policy]["spl"] <= 1
-    ablation = json.loads((d / "metrics/ablation.json").read_text())
-    assert set(ablation["variants"]) == {"ours", "paper"}
-    table = (d / "ablation.md").read_text()
-    assert "| ours |" in table and "| paper |" in table and (d / "ablation.png").stat().st_size > 0
+    study = json.loads((d / "metrics/study.json").read_text())
+    assert set(study["variants"]) == {"ours", "paper"}
+    assert set(study["rankings"]) == {
+        "home_share",
+        "steps_ratio",
+        "total_steps",
+        "heldout_success",
+        "heldout_spl",
+    }
+    for r in study["rankings"].values():
+        assert {row["variant"] for row in r["ranking"]} == {"ours", "paper"}
+    held = sorted((d / "study/paper/heldout/logs/greedy").rglob("*.mcap"))
+    assert len(held) == 2 * 2  # two trials, each from the same two held-out starts
+    table = (d / "study.md").read_text()
+    assert "| ours |" in table and "| paper |" in table and (d / "study.png").stat().st_size > 0
     figures = {p.name for p in (d / "figures").glob("*.png")}
     assert {
         "fig1_rotation.png",
@@ -104,7 +122,7 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     } <= figures
     report = (d / "report.md").read_text()
     assert "trials converged" in report and "figures/fig5_learning.png" in report
-    assert "ablation.md" in report
+    assert "## Study (stage `study`)" in report and "study.md" in report
     assert (
         "## Configurations on the same yardstick" in report
         and "figures/catchment_map.png" in report

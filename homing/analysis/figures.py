@@ -151,28 +151,36 @@ def fig6_routes(
     plt.close(fig)
 
 
-def ablation_bars(table: dict[str, dict], shortest: int, out: Path) -> None:
-    """Last-window mean steps and home rate per ablation variant, one dot per trial."""
-    names = list(table)
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 0.5 * len(names) + 2))
-    for i, name in enumerate(names):
-        t = table[name]
-        last = [s["last_mean_steps"] for s in t["trials"].values()]
-        home = [s["home_rate_last"] for s in t["trials"].values()]
-        ax.barh(i, np.mean(last), color="tab:blue" if name == "ours" else "0.6")
-        ax.plot(last, [i] * len(last), "k.", ms=6)
-        ax2.barh(i, np.mean(home), color="tab:green" if name == "ours" else "0.6")
-        ax2.plot(home, [i] * len(home), "k.", ms=6)
-    ax.axvline(shortest, color="k", ls="--", lw=1, label="shortest path")
-    ax.set_yticks(range(len(names)), names)
-    ax2.set_yticks(range(len(names)), [])
-    ax.set_xlabel("mean steps, last episodes (lower is better)")
-    ax2.set_xlabel("share of the last episodes that reached home")
-    ax.invert_yaxis()
-    ax2.invert_yaxis()
-    ax2.set_xlim(0, 1)
-    ax.legend(fontsize=8)
-    fig.suptitle("Ablation: ours, the paper, and ours with one change each")
+def study_intervals(study: dict, out: Path) -> None:
+    """Per measure, each variant's IQM over its trials with its 95 % interval, best on top;
+    the reference's interval shaded across, so a bar clear of the band reads at a glance."""
+    rankings = study["rankings"]
+    n = max(len(r["ranking"]) for r in rankings.values())
+    fig, axes = plt.subplots(
+        1, len(rankings), figsize=(3.6 * len(rankings), 0.36 * n + 1.6), squeeze=False
+    )
+    colours = {"better": "tab:green", "worse": "tab:red", "reference": "tab:blue"}
+    for ax, (measure, r) in zip(axes[0], rankings.items(), strict=True):
+        rows = [row for row in r["ranking"] if row["iqm"] is not None]
+        for i, row in enumerate(rows):
+            c = colours.get(row["verdict"], "0.45")
+            err = [[row["iqm"] - row["ci_low"]], [row["ci_high"] - row["iqm"]]]
+            ax.errorbar(row["iqm"], i, xerr=err, fmt="o", color=c, ms=4, capsize=2, lw=1.2)
+            if row["variant"] == study["reference"]:
+                ax.axvspan(row["ci_low"], row["ci_high"], color="tab:blue", alpha=0.12, lw=0)
+        ax.set_yticks(range(len(rows)), [row["variant"] for row in rows], fontsize=8)
+        ax.invert_yaxis()
+        better = "higher" if r["higher_is_better"] else "lower"
+        ax.set_title(f"{measure}\n({better} is better)", fontsize=9)
+        ax.tick_params(axis="x", labelsize=8)
+        ax.grid(axis="x", alpha=0.3)
+    d = study["design"]
+    fig.suptitle(
+        f"Study ({d['name']} design: {d['variants']} variants × {len(d['seeds'])} seeds × "
+        f"{d['episodes']} episodes): IQM and {d['confidence']:.0%} stratified-bootstrap interval; "
+        "green/red: the probability of improving on ours excludes 1/2",
+        fontsize=9,
+    )
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)

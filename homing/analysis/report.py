@@ -80,9 +80,11 @@ def render(
     sigma: dict,
     meta: dict,
     compare: dict[str, dict | None] | None = None,
+    study: dict | None = None,
 ) -> str:
     """The report as Markdown (figures are linked relative to data/). ``compare``: other runs'
-    yardstick metrics by label (None: listed in analyze.compare, but missing)."""
+    yardstick metrics by label (None: listed in analyze.compare, but missing); ``study``:
+    data/metrics/study.json (None: not run)."""
     n = train["n_trials"]
     sp = train["shortest_path_steps"]
     g, f = evaluate.get("greedy", {}), evaluate.get("final", {})
@@ -197,12 +199,7 @@ def render(
         f"{_ci(stab['steps_ratio'], False)}× | {stab['stable_trials']}/{n} |"
     )
     lines += _evaluation(evaluate, g, f, catch, descent)
-    lines += [
-        "",
-        "## Ablation (stage `ablation`)",
-        "",
-        "Ours, the paper as written, and ours with each change undone alone: [ablation.md](ablation.md).",
-    ]
+    lines += study_section(study)
     return "\n".join(lines) + "\n"
 
 
@@ -271,7 +268,7 @@ def _comparison(train: dict, evaluate: dict, compare: dict[str, dict | None]) ->
         lines += [
             "",
             "The paper's configuration is not measured here: the pipeline trains it only in the "
-            "ablation's short runs, and a paper-scale run of it does not fit the pipeline's time budget. "
+            "study's short runs, and a paper-scale run of it does not fit the pipeline's time budget. "
             'Train one and measure it on this yardstick as README, "Measuring another run", shows; '
             "listed in `analyze.compare`, it appears in this table.",
         ]
@@ -343,30 +340,106 @@ def _evaluation(
     return lines
 
 
-def ablation_intro(ablation: dict) -> str:
-    s = ablation["settings"]
+STUDY_FORMAT = {"home_share": "pct", "heldout_success": "pct"}
+
+
+def _value(measure: str, v: float | None) -> str:
+    if v is None:
+        return "–"
+    if STUDY_FORMAT.get(measure) == "pct":
+        return f"{100 * v:.0f} %"
+    return f"{v:,.0f}" if abs(v) >= 100 else f"{v:.2f}"
+
+
+def study_intro(study: dict) -> str:
+    d = study["design"]
+    held = len(d["heldout_starts"])
     return (
-        f"Each variant: {len(s['seeds'])} trials × {s['episodes']} episodes, at most {s['max_episode_steps']} "
-        f"steps per episode (fewer than the full run, to keep `dvc repro` short); means over the last "
-        f"{s['window']} episodes. ε and α follow the train stage's schedules in absolute episodes "
-        f"(ε 0.5 falling to 0.05 by episode 90, α halved by episode 30), so a variant's first episodes "
-        f"are those of the full run; arrivals count the episodes of all its trials that reached home."
+        f"Design `{d['name']}`: {d['variants']} variants × {len(d['seeds'])} seeds "
+        f"({', '.join(map(str, d['seeds']))}) × {d['episodes']} episodes, at most "
+        f"{d['max_episode_steps']} steps each; learning measures over each trial's last {d['window']} "
+        f"episodes from the training start (shortest path: {study['shortest_path_steps']} steps); "
+        + (
+            f"the greedy policy of every trial from the same {held} held-out starts (stratified over "
+            "heading sectors and distance to home). "
+            if held
+            else "no held-out episodes. "
+        )
+        + f"Each variant's score is the interquartile mean (IQM) over its trials with a "
+        f"{d['confidence']:.0%} stratified-bootstrap interval ({d['resamples']} resamples, rliable). "
+        f"A variant's difference from `{study['reference']}` counts as resolved when the interval of "
+        f"the probability that it improves on `{study['reference']}` excludes 1/2; otherwise the "
+        "design cannot tell the two apart on that measure, whatever their IQMs say. ε and α follow "
+        "the train stage's schedules in absolute episodes."
     )
 
 
-def ablation_markdown(ablation: dict, figure: str) -> str:
-    """``data/ablation.md``: the ablation table and its figure."""
-    lines = ["# Ablation", "", ablation_intro(ablation), "", f"![ablation]({figure})", ""]
-    lines += [
-        "| variant | what differs from ours | trials converged | arrivals | last mean steps | home rate, last | effect on last mean steps |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    ours = ablation["variants"].get("ours", {}).get("last_mean_steps")
-    for name, v in ablation["variants"].items():
-        effect = "–" if ours is None or name == "ours" else f"{v['last_mean_steps'] - ours:+.0f}"
-        lines.append(
-            f"| {name} | {v['description']} | {v['converged_trials']}/{v['n_trials']} | {v.get('arrivals', '–')} | "
-            f"{v['last_mean_steps']:.0f} | "
-            f"{_pct(v['home_rate_last'])} | {effect} |"
+def study_resolution(study: dict) -> list[str]:
+    """In plain words: which differences from the reference the intervals resolve."""
+    ref, lines = study["reference"], []
+    for measure, r in study["rankings"].items():
+        rows = [x for x in r["ranking"] if x["verdict"] in ("better", "worse", "not resolved")]
+        better = [x["variant"] for x in rows if x["verdict"] == "better"]
+        worse = [x["variant"] for x in rows if x["verdict"] == "worse"]
+        loose = len(rows) - len(better) - len(worse)
+        said = []
+        if better:
+            said.append(f"better than {ref}: {', '.join(better)}")
+        if worse:
+            said.append(f"worse than {ref}: {', '.join(worse)}")
+        said.append(
+            f"{loose} of {len(rows)} not resolved" if loose else "every difference resolved"
         )
-    return "\n".join(lines) + "\n"
+        lines.append(f"- **{measure}** ({r['label']}): " + "; ".join(said) + ".")
+    return lines
+
+
+def study_markdown(study: dict, figure: str) -> str:
+    """``data/study.md``: per measure the ranking with intervals and what they resolve."""
+    lines = ["# Study", "", study_intro(study), "", f"![study]({figure})", ""]
+    lines += ["What the intervals resolve:", "", *study_resolution(study), ""]
+    for measure, r in study["rankings"].items():
+        better = "higher" if r["higher_is_better"] else "lower"
+        lines += [
+            f"## {measure}: {r['label']} ({better} is better)",
+            "",
+            "| rank | variant | what differs from ours | trials | IQM [95 % interval] | P(improves on "
+            f"{study['reference']}) [interval] | difference |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for i, row in enumerate(r["ranking"], start=1):
+            v = study["variants"][row["variant"]]
+            iqm = (
+                "–"
+                if row["iqm"] is None
+                else f"{_value(measure, row['iqm'])} [{_value(measure, row['ci_low'])}, "
+                f"{_value(measure, row['ci_high'])}]"
+            )
+            p = row["p_improves"]
+            poi = "–" if p is None else f"{p['p']:.2f} [{p['ci_low']:.2f}, {p['ci_high']:.2f}]"
+            verdict = {"better": "**better**", "worse": "**worse**"}.get(
+                row["verdict"], row["verdict"]
+            )
+            lines.append(
+                f"| {i} | {row['variant']} | {v['description']} | {row['trials']} | {iqm} | {poi} | {verdict} |"
+            )
+        lines.append("")
+    if study["not_run"]:
+        lines += ["Declared, not run:", ""]
+        lines += [f"- **{k}**: {why}" for k, why in study["not_run"].items()]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def study_section(study: dict | None) -> list[str]:
+    """The study in data/report.md: its design and what its intervals resolve."""
+    lines = ["", "## Study (stage `study`)", ""]
+    if study is None:
+        return lines + ["Not run: data/metrics/study.json is missing (`dvc repro study`)."]
+    return lines + [
+        study_intro(study),
+        "",
+        *study_resolution(study),
+        "",
+        "The rankings with their intervals: [study.md](study.md).",
+    ]

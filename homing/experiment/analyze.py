@@ -57,6 +57,15 @@ class EvaluateMetrics(_Open):
     final: PolicyMetrics | None = None
 
 
+class StudyMetrics(_Open):
+    """What analyze reads of data/metrics/study.json."""
+
+    design: dict
+    reference: str
+    shortest_path_steps: int
+    rankings: dict[str, dict]
+
+
 EVALUATION_COLUMNS = ("trial", "start", "steps", "success")
 
 
@@ -175,4 +184,6 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
         "last_over_shortest": interval(over, p.confidence, p.resamples, p.seed).as_dict(),
     }
     used = calibrated_for(variant, thresholds)  # a subset of the stored views has its own ψ, ψ′
-    return render(train_metrics, evaluate_metrics, used, sigma_change, meta, compare)
+    study_json = data / "metrics/study.json"
+    study = read_json(study_json, "study", StudyMetrics) if study_json.is_file() else None
+    return render(train_metrics, evaluate_metrics, used, sigma_change, meta, compare, study)

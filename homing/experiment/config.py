@@ -2,7 +2,7 @@
 
 ``agent``, ``reward``, ``termination`` and ``starts`` hold *our* configuration (the default
 run); the ``paper`` section holds the overrides that turn it into the paper exactly as written. A
-variant (``ours``, ``paper``, or an ablation's) is ours with a set of overrides applied. The
+variant (``ours``, ``paper``, or one of the study's) is ours with a set of overrides applied. The
 library types (``SarsaConfig``, ``RewardConfig``, ``FeaturesConfig``, ``WorldConfig``, ...) are
 the sections themselves; the stage sections below are all ours, so every value is required.
 """
@@ -63,7 +63,7 @@ class Variant(Strict):
 
 
 class Overrides(Strict):
-    """Changes to ours: the ``paper`` section, or one ablation variant."""
+    """Changes to ours: the ``paper`` section, or one variant of the study."""
 
     preset: Literal["ours", "paper"] = "ours"
     """Which configuration the changes apply to (the ``paper`` section itself: 'ours')."""
@@ -87,7 +87,7 @@ class TrainParams(Strict):
     """Section ``train``: the experiment of section V."""
 
     config: str
-    """Which configuration trains: 'ours' or 'paper' (or an ablation variant's name)."""
+    """Which configuration trains: 'ours' or 'paper' (or a study variant's name)."""
     seeds: Seeds
     """One seed per trial (section V: 8 trials)."""
     episodes: Steps
@@ -173,17 +173,119 @@ class EvaluateParams(Strict):
         return self
 
 
-class AblationParams(Strict):
-    """Section ``ablation``: ours, the paper, and ours with one change off, on a smaller budget."""
+SECTIONS = ("agent", "reward", "termination", "starts")
+"""The sections a variant changes (``Overrides``); a sweep's ``key`` names one of their keys."""
 
+
+class SweepParams(Strict):
+    """One setting swept over values: a variant per value, named ``<sweep>_<label>``."""
+
+    key: Annotated[str, Field(pattern=r"^(agent|reward|termination|starts)\.[a-z_0-9]+$")]
+    """Which setting, as ``section.key`` (e.g. ``agent.lambda``)."""
+    values: (
+        Annotated[list[Any], Field(min_length=1)] | Annotated[dict[str, Any], Field(min_length=1)]
+    )
+    """The values; a mapping gives each its label, a list labels each by itself."""
+    preset: Literal["ours", "paper"] = "ours"
+
+    def expanded(self, name: str) -> dict[str, Overrides]:
+        section, key = self.key.split(".")
+        labelled = (
+            self.values if isinstance(self.values, dict) else {_label(v): v for v in self.values}
+        )
+        return {
+            f"{name}_{label}": Overrides(preset=self.preset, **{section: {key: v}})
+            for label, v in labelled.items()
+        }
+
+
+def _label(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:g}"
+    if isinstance(v, list):
+        return "-".join(map(str, v))
+    return str(v)
+
+
+class DesignParams(Strict):
+    """One design of the study: which variants, on which seeds, for how many episodes."""
+
+    variants: Literal["all"] | Annotated[list[str], Field(min_length=1)]
+    """Names of ``study.variants`` or of a sweep's variants; 'all': every one of them."""
     seeds: Seeds
+    """One trial per seed and variant; every variant runs the same seeds."""
     episodes: Steps
+    window: Steps
+    """The learning measures are over each trial's last this many episodes from the start."""
+    heldout_starts: Annotated[int, Field(ge=0)]
+    """The greedy policy of every trial runs from this many held-out starts, the same for
+    every variant, stratified over heading sectors and distance to home (0: none)."""
+
+    @model_validator(mode="after")
+    def _distinct_seeds(self) -> DesignParams:
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ValueError("seeds: must be distinct (one per trial)")
+        return self
+
+
+class StudyParams(Strict):
+    """Section ``study``: variants × seeds × episodes, ranked by interquartile mean with
+    stratified-bootstrap intervals (homing/experiment/study.py). ``design`` picks one of
+    ``designs``: the default fits ``dvc repro``'s time budget, ``full`` is the paper's scale."""
+
+    design: str
+    designs: Annotated[dict[str, DesignParams], Field(min_length=1)]
+    reference: str
+    """The variant every other is compared with (the probability of improving on it)."""
+    variants: dict[str, Overrides | None]
+    sweeps: dict[str, SweepParams]
+    not_run: dict[str, str]
+    """Sweeps the study declares but cannot run: name → why (the report says so)."""
     max_episode_steps: Steps
     workers: Workers
-    window: Steps
-    """Episodes averaged at the start and end of each trial."""
-    variants: dict[str, Overrides | None]
+    confidence: Annotated[float, Field(gt=0, lt=1)]
+    resamples: Annotated[int, Field(ge=100)]
+    """Stratified-bootstrap resamples per interval."""
+    seed: int
+    """The bootstrap's random state."""
     log: LogParams
+
+    def all_variants(self) -> dict[str, Overrides]:
+        """The declared variants, then every sweep's, in params.yaml's order."""
+        out = {k: v or Overrides() for k, v in self.variants.items()}
+        for name, sweep in self.sweeps.items():
+            for k, v in sweep.expanded(name).items():
+                if k in out:
+                    raise ValueError(f"sweeps.{name}: makes a variant '{k}' declared already")
+                out[k] = v
+        return out
+
+    @property
+    def chosen(self) -> DesignParams:
+        return self.designs[self.design]
+
+    def design_variants(self, design: str | None = None) -> list[str]:
+        d = self.designs[design or self.design]
+        return list(self.all_variants()) if d.variants == "all" else list(d.variants)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> StudyParams:
+        if self.design not in self.designs:
+            raise ValueError(f"design: '{self.design}' is none of designs {list(self.designs)}")
+        known = self.all_variants()
+        for name in self.designs:
+            names = self.design_variants(name)
+            unknown = [v for v in names if v not in known]
+            if unknown:
+                raise ValueError(
+                    f"designs.{name}.variants: '{unknown[0]}' is no variant (declare it in "
+                    "study.variants or study.sweeps)"
+                )
+            if len(set(names)) != len(names):
+                raise ValueError(f"designs.{name}.variants: a variant is listed twice")
+            if self.reference not in names:
+                raise ValueError(f"designs.{name}.variants: must include the reference")
+        return self
 
 
 class ExecutorParams(Strict):
@@ -251,7 +353,7 @@ class Params(Strict):
     train: TrainParams
     heldout: HeldoutParams
     evaluate: EvaluateParams
-    ablation: AblationParams
+    study: StudyParams
     analyze: AnalyzeParams
     executor: ExecutorParams
 
@@ -269,8 +371,13 @@ class Params(Strict):
     @model_validator(mode="after")
     def _variants_valid(self) -> Params:
         # Every configuration a stage may train is checked up front, with its own key path.
-        for name in ("paper", *self.ablation.variants):
-            self.variant(name)
+        for name in ("paper", *self.study.all_variants()):
+            views = self.variant(name).termination.views
+            if views is not None and views not in self.calibrate.view_subsets:
+                raise ValueError(
+                    f"variant '{name}': termination.views {views} is not calibrated; add it "
+                    "to calibrate.view_subsets"
+                )
         n = self.train.episodes
         if any(e == 0 or abs(e) > n for e in self.analyze.animation_episodes):
             raise ValueError(
@@ -284,7 +391,11 @@ class Params(Strict):
 
     @property
     def variant_names(self) -> list[str]:
-        return ["ours", "paper", *self.ablation.variants]
+        return [
+            "ours",
+            "paper",
+            *(k for k in self.study.all_variants() if k not in {"ours", "paper"}),
+        ]
 
     def ours(self) -> Variant:
         return Variant(
@@ -292,14 +403,19 @@ class Params(Strict):
         )
 
     def variant(self, name: str) -> Variant:
-        """``ours``, ``paper`` (the section of that name), or an entry of ``ablation.variants``."""
+        """``ours``, ``paper`` (the section of that name), or a variant of the study (declared
+        in ``study.variants`` or made by a sweep)."""
         if name == "ours":
             return self.ours()
         if name == "paper":
             over, where = self.paper, "paper"
-        elif name in self.ablation.variants:
-            over = self.ablation.variants[name] or Overrides()
-            where = f"ablation.variants.{name}"
+        elif name in (study := self.study.all_variants()):
+            over = study[name]
+            where = (
+                f"study.variants.{name}"
+                if name in self.study.variants
+                else f"study.sweeps ({name})"
+            )
         else:
             raise ParamsError(f"unknown configuration '{name}'; choose one of {self.variant_names}")
         base = self.ours().recorded()

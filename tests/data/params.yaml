@@ -77,8 +77,9 @@ calibrate:                         # ours: how psi and psi' are measured (the pa
   near_heading_deg: 30.0           #   stored view must never terminate
   psi_margin: 0.8                  # psi = margin * lowest statistic over the far poses
   monotone_tolerance: 0.002        # psi': JDM-bar may dip this much and still count as rising
-  view_subsets: [[1, 3, 5], [1, 2, 3, 4, 5]]   # subsets calibrated on their own: the paper's
-                                   #   m = 3 (-30, 0, 30 deg) and m = 5 (-30..30)
+  view_subsets: [[1, 3, 5], [1, 2, 3, 4, 5], [2, 3, 4], [0, 3, 6]]   # subsets calibrated on
+                                   #   their own: the paper's m = 3 (-30, 0, 30 deg), m = 5 (-30..30),
+                                   #   and m = 3 at -15, 0, 15 and -45, 0, 45 (study.sweeps)
 
 # ---- the learner: our configuration (the default run); `paper` below is the paper as written.
 # Values marked "ours" differ from or add to the paper; README, "Ours against the paper", says why.
@@ -125,7 +126,9 @@ termination:
   views: null                      # ours: all m = 7 stored views (a list of indices: a subset)
 
 starts:                            # where a training episode begins (section V: the training start)
-  rule: fixed                      # fixed | exploring | curriculum | mixture
+  rule: fixed                      # fixed (the paper) | exploring | curriculum | mixture; the
+                                   #   mixture led a two-seed screen, not yet run at paper scale
+                                   #   (docs/notebook.md, 2026-12-16: training starts screened)
   p_fixed: 0.5                     # ours, mixture: probability of the training start
   radius0: 0.25                    # ours, curriculum: first starts within this of home (m)
   growth: 0.01                     # ours, curriculum: metres more per episode that got home
@@ -149,7 +152,7 @@ train:                             # section V: 8 trials x 500 episodes from the
   log: {jpeg_quality: 75, phi_dtype: float16}
 
 heldout:                           # ours: the yardstick every run is measured on (data/heldout/)
-  seed: 2008                       # its own seed: no train, ablation or evaluate setting moves a start
+  seed: 2008                       # its own seed: no train, study or evaluate setting moves a start
   starts: 100                      # held-out start poses, stratified over the free space and headings
   cell_size: 0.2                   # spatial strata: cells of 20 cm, starts in proportion to free area
   heading_strata: 4                # and four heading sectors, n/4 starts each
@@ -177,12 +180,22 @@ evaluate:                          # ours: the paper reports no evaluation proto
     home_share: 0.9                # stable: at least 90 % of them reach home,
     steps_ratio: 2.0               #   on average in at most 2x the shortest path
 
-ablation:                          # ours, the paper, and ours with one change off (smaller budget)
-  seeds: [100, 101, 102]           # 3 trials per variant
-  episodes: 40                     # schedules as in train, in absolute episodes (epsilon 0.18 at 40)
-  max_episode_steps: 300
-  workers: 2
-  window: 10                       # episodes averaged at the start and end of each trial
+study:                             # ours against its variants, ranked (homing/experiment/study.py)
+  design: reduced                  # which of `designs` runs; the full one: -S study.design=full
+  designs:                         # README "The study" gives each one's cost and resolution
+    reduced:                       # fits dvc repro's budget (docs/notebook.md, 2026-12-16: the study)
+      variants: [ours, paper, no_centring, gamma_1, lambda_0.8, m_3]
+      seeds: [100, 101, 102, 103, 104]
+      episodes: 40                 # schedules as in train, in absolute episodes (epsilon 0.18 at 40)
+      window: 10                   # learning measures over the last 10 episodes from the start
+      heldout_starts: 8            # greedy policy from 8 held-out starts (2 per heading sector)
+    full:                          # section V's scale for every variant
+      variants: all
+      seeds: [100, 101, 102, 103, 104, 105, 106, 107]
+      episodes: 500
+      window: 50
+      heldout_starts: 100          # every held-out start
+  reference: ours                  # every variant is compared with this one
   variants:                        # each: ours with one change undone (or the paper itself)
     ours: {}
     paper: {preset: paper}
@@ -192,11 +205,25 @@ ablation:                          # ours, the paper, and ours with one change o
     temperature_1: {agent: {temperature: 1.0}}
     paper_update: {agent: {update: paper}}
     gamma_1: {agent: {gamma: 1.0}}
-    lambda_0.8: {agent: {lambda: 0.8}}
     paper_termination: {termination: {rule: min_channel_view}}
-    m_3: {termination: {views: [1, 3, 5]}}                     # the paper's three stored views
-    m_5: {termination: {views: [1, 2, 3, 4, 5]}}               # five views, -30..30 deg
     no_stall_cost: {reward: {stall_cost: 0.0}}
+    mixture_starts: {starts: {rule: mixture}}                  # half the episodes from anywhere
+  sweeps:                          # the paper's future work (section VII): a variant per value
+    lambda: {key: agent.lambda, values: [0.0, 0.5, 0.8, 0.95]}   # lambda_0 ... (ours: 0.9)
+    m: {key: termination.views, values: {"3": [1, 3, 5], "5": [1, 2, 3, 4, 5]}}  # views within
+                                   #   -30..30 deg: m = 3 (the paper's), 5 (ours: all 7, -45..45)
+    spread: {key: termination.views, values: {"15": [2, 3, 4], "45": [0, 3, 6]}}  # m = 3 views
+                                   #   at -d, 0, d deg (d = 30: m_3)
+  not_run:                         # declared, not run: the report says why
+    bin_size: >-
+      the bin size b (features.bin_size; section V-A: b = 3) changes every feature, so each b
+      needs psi and psi' calibrated on its own histograms; calibrate measures one b per run
+      (`dvc exp run -S features.bin_size=B` re-calibrates and re-runs the study for one b)
+  max_episode_steps: 300
+  workers: 2
+  confidence: 0.95                 # every interval: stratified bootstrap over trials (rliable)
+  resamples: 1000
+  seed: 2008                       # the bootstrap's random state
   log: {jpeg_quality: 75, phi_dtype: float16}
 
 analyze:
