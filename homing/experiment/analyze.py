@@ -57,6 +57,15 @@ class EvaluateMetrics(_Open):
     final: PolicyMetrics | None = None
 
 
+class StudyMetrics(_Open):
+    """What analyze reads of data/metrics/study.json."""
+
+    design: dict
+    reference: str
+    shortest_path_steps: int
+    rankings: dict[str, dict]
+
+
 EVALUATION_COLUMNS = ("trial", "start", "steps", "success")
 
 
@@ -176,5 +185,9 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
     }
     used = calibrated_for(variant, thresholds)  # a subset of the stored views has its own ψ, ψ′
     base = data / "metrics/baselines.json"
-    baselines = read_json(base) if base.is_file() else None
-    return render(train_metrics, evaluate_metrics, used, sigma_change, meta, compare, baselines)
+    baselines = read_json(base, "baselines") if base.is_file() else None
+    study_json = data / "metrics/study.json"
+    study = read_json(study_json, "study", StudyMetrics) if study_json.is_file() else None
+    return render(
+        train_metrics, evaluate_metrics, used, sigma_change, meta, compare, baselines, study
+    )

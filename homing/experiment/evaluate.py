@@ -12,7 +12,7 @@ anywhere else is a false termination. Path efficiency is SPL (Anderson et al. 20
 SPL = mean_i S_i · ℓ_i / max(p_i, ℓ_i), with ℓ_i the planner's shortest path. Every figure over
 trials carries a bootstrap interval over trials (``homing.experiment.stats``).
 
-Any run directory can be measured (the train stage's, an ablation variant's, a paper-scale run
+Any run directory can be measured (the train stage's, a study variant's, a paper-scale run
 of the paper's configuration): a run describes itself through its logs' params record.
 """
 
@@ -51,7 +51,7 @@ CATCHMENT_CHUNK = 35
 @dataclass(frozen=True)
 class TrainedRun:
     """A directory of trained trials: trials/trial_KK/{checkpoint.npz, episodes.tsv} and
-    logs/trial_KK/*.mcap (the train stage's layout, which the ablation shares)."""
+    logs/trial_KK/*.mcap (the train stage's layout, which the study shares)."""
 
     path: Path
     name: str
