@@ -207,7 +207,7 @@ study:                             # ours against its variants, ranked (homing/e
     gamma_1: {agent: {gamma: 1.0}}
     paper_termination: {termination: {rule: min_channel_view}}
     no_stall_cost: {reward: {stall_cost: 0.0}}
-    mixture_starts: {starts: {rule: mixture}}                  # half the episodes from anywhere
+    fixed_start: {starts: {rule: fixed}}                       # section V: every episode from the training start
   sweeps:                          # the paper's future work (section VII): a variant per value
     lambda: {key: agent.lambda, values: [0.0, 0.5, 0.8, 0.95]}   # lambda_0 ... (ours: 0.9)
     m: {key: termination.views, values: {"3": [1, 3, 5], "5": [1, 2, 3, 4, 5]}}  # views within
