@@ -39,6 +39,7 @@ bench: setup
 	$(PY) benchmarks/bench_learner.py --views 7
 	$(PY) benchmarks/bench_records.py --source sim
 	$(PY) benchmarks/bench_executor.py
+	$(PY) benchmarks/bench_study.py
 
 lint: setup
 	$(VENV)/bin/ruff check homing pipeline tests benchmarks

@@ -182,10 +182,22 @@ def heldout_measures(rows: list[dict]) -> dict[str, float]:
     }
 
 
-def study(inputs: Inputs, yardstick_path: Path, out: Path) -> dict[str, Any]:
+def cpu_seconds() -> float:
+    """CPU time of this process and of its finished, reaped children (the process pool's
+    workers once the pool is closed; not Ray's workers, which are no children of it)."""
+    import resource
+
+    own, kids = (resource.getrusage(w) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def study(
+    inputs: Inputs, yardstick_path: Path, out: Path, cost: dict[str, float] | None = None
+) -> dict[str, Any]:
     """Every trial of the chosen design trained under ``out/<variant>`` (resumable), its greedy
     policy run from the held-out subset (logged under ``out/<variant>/heldout``), and the
-    rankings: the table of data/metrics/study.json."""
+    rankings: the table of data/metrics/study.json. ``cost``, if given, receives each phase's
+    wall and CPU seconds (``cpu_seconds``), episodes and steps: what no result depends on."""
     from homing.experiment import heldout
     from homing.experiment.evaluate import EvalSpec, checkpoint_path, run_evaluation
     from homing.experiment.parallel import run_parallel
@@ -209,15 +221,16 @@ def study(inputs: Inputs, yardstick_path: Path, out: Path) -> dict[str, Any]:
         )
         specs += trials
         recorded[name] = trials[0].params
-    t0 = time.monotonic()
+    t0, c0 = time.monotonic(), cpu_seconds()
     results = train_trials(specs, st.workers, "study episodes", params.executor)
-    t_train = time.monotonic() - t0
+    t_train, c_train = time.monotonic() - t0, cpu_seconds() - c0
+    trial_rows = [r for rows in results for r in rows]
     per: dict[str, dict[str, dict]] = {name: {} for name in names}
     for s, rows in zip(specs, results, strict=True):
         name = s.out.name
         per[name][str(s.trial)] = learning_measures(rows, d.window, shortest)
 
-    t0 = time.monotonic()
+    t0, c0, heldout_rows = time.monotonic(), cpu_seconds(), []
     if subset:
         greedy = params.evaluate.model_copy(update={"policies": ["greedy"]})
         evals = []
@@ -255,7 +268,19 @@ def study(inputs: Inputs, yardstick_path: Path, out: Path) -> dict[str, Any]:
         )
         for e, res in zip(evals, results, strict=True):
             per[e.out.parent.name][str(e.trial)] |= heldout_measures(res["episodes"])
-    t_eval = time.monotonic() - t0
+            heldout_rows += res["episodes"]
+    t_eval, c_eval = time.monotonic() - t0, cpu_seconds() - c0
+    if cost is not None:
+        cost |= {
+            "trial_wall_s": t_train,
+            "trial_cpu_s": c_train,
+            "trial_episodes": len(trial_rows),
+            "trial_steps": sum(r["steps"] for r in trial_rows),
+            "heldout_wall_s": t_eval,
+            "heldout_cpu_s": c_eval,
+            "heldout_episodes": len(heldout_rows),
+            "heldout_steps": sum(r["steps"] for r in heldout_rows),
+        }
     print(f"study: trials {t_train:.0f} s, held-out episodes {t_eval:.0f} s (wall)")
 
     return {
