@@ -81,7 +81,7 @@ def main() -> None:
         for name in order:
             out = tmp / f"round{r}_{name}"
             specs, _ = prepare_trials(
-                data, data.params.trained(), budget, out, log, train=vars(budget)
+                data, data.params.trained(), budget, out, log, stage="train", train=vars(budget)
             )
             if name == "ray":
                 t = time.perf_counter()

@@ -63,7 +63,13 @@ def inputs(tmp_path_factory) -> Inputs:
 def trial_specs(inputs: Inputs, out: Path):
     budget = Budget(SEEDS, EPISODES, STEPS)
     specs, _ = prepare_trials(
-        inputs, inputs.params.trained(), budget, out, inputs.params.train.log, train=vars(budget)
+        inputs,
+        inputs.params.trained(),
+        budget,
+        out,
+        inputs.params.train.log,
+        stage="train",
+        train=vars(budget),
     )
     return specs
 
