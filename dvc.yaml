@@ -178,7 +178,7 @@ stages:
       - data/metrics/study.json:
           cache: false
 
-  baselines:                       # policies that do not learn, on the same yardstick
+  baselines:                       # policies that do not learn, and deep RL, on the same yardstick
     cmd: >-
       python pipeline/baselines.py --params params.yaml --snapshots data/snapshots
       --thresholds data/calibration/thresholds.json --heldout data/heldout/yardstick.json
@@ -203,6 +203,9 @@ stages:
       - starts
       - paper
       - train.config
+      - train.max_episode_steps      # the deep baselines train with the train stage's step limit
+      - study.design                 # their saves run from the study's held-out subset
+      - study.designs
       - heldout
       - evaluate
       - baselines

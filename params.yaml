@@ -236,6 +236,20 @@ baselines:                         # ours: policies that do not learn, on the ya
                                    #   difference falls, else a turn (sides alternate by bout)
   planner: {refinements: 3, replan_distance: 0.02}   # plan again, tolerances halved, where a plan
                                    #   ends without the JDM terminating; replan if displaced
+  deep:                            # deep RL on our env, reward, termination and training starts
+    run: [ppo_mlp, dqn_mlp, ppo_cnn]   # homing/baselines/deep.py; []: none
+    seeds: [0, 1]                  # every kind once per seed (intervals over seeds)
+    budget: 2048                   # env steps of training per run: tiny, learns little (the stage
+                                   #   fits make run's time; README "Baselines": larger budgets)
+    saves: 1                       # measured untrained and at the budget (saves: k -> k + 1 points)
+    downsample: 2                  # ppo_cnn: 80 x 60 images (the view and the 7 stored views)
+    ppo_cnn: {n_steps: 256, batch_size: 64, n_epochs: 1, learning_rate: 0.0003, gamma: 0.98,
+              gae_lambda: 0.95, clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5}
+    ppo_mlp: {n_steps: 512, batch_size: 64, n_epochs: 10, learning_rate: 0.0003, gamma: 0.98,
+              gae_lambda: 0.95, clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5}
+    dqn_mlp: {learning_rate: 0.0001, buffer_size: 20000, learning_starts: 500, batch_size: 32,
+              gamma: 0.98, train_freq: 4, gradient_steps: 1, target_update_interval: 500,
+              exploration_fraction: 0.3, exploration_initial_eps: 1.0, exploration_final_eps: 0.05}
 
 analyze:
   smooth: 10                       # moving mean over this many episodes in Fig. 5

@@ -1,5 +1,6 @@
 """Stage `baselines`: policies that do not learn (random walk, image-difference descent, the
-planner) on the held-out yardstick, judged and summarised as the evaluate stage does."""
+planner) and deep-RL policies trained on our env (PPO on pixels, PPO and DQN on our features)
+on the held-out yardstick, judged and summarised as the evaluate stage does."""
 
 import json
 from pathlib import Path
@@ -45,6 +46,14 @@ def main() -> None:
         if e["catchment"]:
             line += f", catchment {_ci(e['catchment']['share'])} of the grid"
         print(line)
+    for kind, e in result.summary.get("deep", {}).get("kinds", {}).items():
+        reached = e["steps_to_goal"]
+        goal = "not within budget" if reached is None else f"at {reached} env steps"
+        print(
+            f"baselines.deep[{kind}, {len(e['seeds'])} seeds, {e['budget']} env steps each]: "
+            f"held-out success {_ci(e['heldout']['success'])}, SPL {_ci(e['heldout']['spl'])}; "
+            f"80 % held-out success {goal}"
+        )
 
 
 if __name__ == "__main__":

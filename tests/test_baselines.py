@@ -24,6 +24,15 @@ TINY = {
     "evaluate": {"abduct_after": 3, "max_episode_steps": 12, "resamples": 200},
     "baselines": {"seeds": [0, 1], "catchment": ["descent_jdm"], "workers": 1},
 }
+DEEP = {  # tiny runs: each PPO update and the first DQN update within the budget
+    "run": [],  # the non-learning baselines' test; the deep one sets its kinds
+    "seeds": [0, 1],
+    "budget": 48,
+    "saves": 2,
+    "ppo_cnn": {"n_steps": 16, "batch_size": 8, "n_epochs": 1},
+    "ppo_mlp": {"n_steps": 16, "batch_size": 8, "n_epochs": 2},
+    "dqn_mlp": {"buffer_size": 100, "learning_starts": 8, "target_update_interval": 16},
+}
 
 
 class Measures:
@@ -100,6 +109,11 @@ def inputs(tmp_path_factory):
     data = read_params(PARAMS_FILE)
     for section, over in TINY.items():
         data[section] = {**data[section], **over}
+    deep = data["baselines"]["deep"]
+    data["baselines"]["deep"] = {
+        **deep,
+        **{k: {**deep[k], **v} if isinstance(v, dict) else v for k, v in DEEP.items()},
+    }
     params = validate(Params, data, "")
     poses = snapshots.stored_view_poses(params.world, params.snapshots)
     snapshots.save(
@@ -196,3 +210,71 @@ def test_every_baseline_runs_end_to_end_on_the_yardstick(inputs):
     assert s["planner"]["catchment"] is None
     again = baselines(inputs, root / "yardstick.json", root / "again")
     assert again.rows == result.rows  # same seeds, same episodes
+
+
+@pytest.mark.slow
+def test_the_deep_baselines_train_and_run_on_the_yardstick_as_a_stage(inputs):
+    import json
+
+    from homing.analysis import sample_efficiency
+    from homing.analysis.report import _sample_efficiency
+    from homing.experiment.baselines import baselines
+    from homing.experiment.study import heldout_subset
+
+    root = inputs.snapshots.parent
+    p = inputs.params
+    deep = p.baselines.deep.model_copy(update={"run": ["ppo_mlp", "dqn_mlp", "ppo_cnn"]})
+    b = p.baselines.model_copy(update={"run": ["random_walk"], "catchment": [], "deep": deep})
+    inputs = type(inputs)(
+        p.model_copy(update={"baselines": b}), inputs.thresholds, inputs.views, inputs.snapshots
+    )
+    result = baselines(inputs, root / "yardstick.json", root / "deep")
+    yardstick = json.loads((root / "yardstick.json").read_text())
+    held = [s for s in yardstick["starts"] if s["kind"] == "heldout"]
+    subset = heldout_subset(yardstick["starts"], p.study.chosen.heldout_starts)
+    final = [s for s in yardstick["starts"] if s["kind"] != "abduction"]
+    kinds = result.summary["deep"]["kinds"]
+    assert list(kinds) == ["ppo_mlp", "dqn_mlp", "ppo_cnn"]
+    for kind, e in kinds.items():
+        for seed in (0, 1):  # every save of every run on disk, a DVC out
+            run = root / "deep" / "deep" / kind / f"seed_{seed}"
+            assert sorted(f.name for f in run.glob("model_*.zip")) == [
+                "model_00000000.zip",
+                "model_00000024.zip",
+                "model_00000048.zip",
+            ]
+        assert [c["env_steps"] for c in e["curve"]] == [0, 24, 48]
+        assert [c["starts"] for c in e["curve"]] == [len(subset), len(subset), len(held)]
+        assert all(c["success"]["n"] == 2 for c in e["curve"])  # over the two seeds
+        assert e["heldout"]["starts"] == len(held) and e["seeds"] == [0, 1]
+        rows = [r for r in result.rows if r["policy"] == kind]
+        assert len(rows) == 2 * len(final) and all(r["env_steps"] == 48 for r in rows)
+        assert all(r["steps"] <= 12 for r in rows)
+        reached = e["steps_to_goal"]
+        assert reached is None or reached in (0, 24, 48)
+    mine = [r for r in result.rows if r["policy"] == "ppo_mlp"]
+    assert [r["path_m"] for r in mine[: len(final)]] != [r["path_m"] for r in mine[len(final) :]]
+    again = baselines(inputs, root / "yardstick.json", root / "again")
+    assert again.rows == result.rows  # same seeds, same weights, same episodes
+
+    # the report's sample-efficiency section reads the stage's metrics as written
+    summary = json.loads(json.dumps(result.summary))
+    train = {"total_steps": 8 * 5000, "n_trials": 8}
+    evaluate = {
+        "confidence": 0.95,
+        "greedy": {
+            "heldout": {
+                "starts": len(held),
+                "success": {"mean": 0.85, "ci_low": 0.7, "ci_high": 0.95, "n": 8},
+            }
+        },
+    }
+    text = "\n".join(_sample_efficiency(train, evaluate, summary, None))
+    assert "![sample efficiency](figures/sample_efficiency.png)" in text
+    for kind in kinds:
+        assert f"| {kind} | 0, 24, 48 |" in text
+    assert "| ours (Sarsa(λ), greedy) | 5,000 |" in text and "| 5,000 |" in text
+    assert "ours reached 80 % at 5,000 env steps" in text or "fewer env steps" in text
+    figure = root / "sample_efficiency.png"
+    sample_efficiency.figure(sample_efficiency.curves(train, evaluate, summary, None), figure)
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

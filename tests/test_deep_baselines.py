@@ -164,3 +164,60 @@ def test_the_cnn_policy_drives_the_real_env_through_reset_and_act(small, tmp_pat
     assert deep.saved_steps(spec.out) == [0, 32, 64]
     home, ret = greedy_episode(small, spec, 64)
     assert np.isfinite(ret)
+
+
+# ---- params: one line naming the key -------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"saves": 5000}, r"baselines\.deep\.saves: at most budget \(2048\)"),
+        ({"run": ["ppo_mlp", "a2c"]}, r"baselines\.deep\.run\.1: .*'ppo_cnn', 'ppo_mlp'"),
+        ({"run": ["dqn_mlp", "dqn_mlp"]}, r"run: each kind once"),
+        ({"downsample": 4}, r"baselines\.deep\.downsample: 4 shrinks the 160 x 120 camera"),
+        ({"ppo_mlp": {"n_steps": 32, "batch_size": 64}}, r"ppo_mlp\.batch_size: at most"),
+        ({"dqn_mlp": {"buffer": 10}}, r"baselines\.deep\.dqn_mlp\.buffer"),
+    ],
+)
+def test_a_bad_deep_setting_is_one_params_error(change, message):
+    from homing.errors import ParamsError
+    from homing.params import read_params
+
+    data = read_params(PARAMS_FILE)
+    deep = data["baselines"]["deep"]
+    data["baselines"]["deep"] = {**deep, **change}
+    with pytest.raises(ParamsError, match=message) as err:
+        validate(Params, data, "")
+    assert "\n" not in str(err.value)
+
+
+def test_a_bad_deep_setting_stops_the_stage_with_one_line_and_exit_2(tmp_path):
+    import subprocess
+    import sys
+
+    from homing.params import read_params
+    from tests.conftest import ROOT
+
+    data = read_params(PARAMS_FILE)
+    data["baselines"]["deep"]["saves"] = 0
+    bad = tmp_path / "params.yaml"
+    import yaml
+
+    bad.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "kept").write_text("earlier results")
+    args = ["--params", bad, "--snapshots", tmp_path, "--thresholds", tmp_path / "t.json"]
+    args += ["--heldout", tmp_path / "y.json", "--out", out, "--metrics", tmp_path / "m.json"]
+    run = subprocess.run(
+        [sys.executable, ROOT / "pipeline" / "baselines.py", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+    )
+    assert run.returncode == 2, run.stderr
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and "baselines.deep.saves" in lines[0]
+    assert (out / "kept").read_text() == "earlier results"

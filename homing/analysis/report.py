@@ -159,7 +159,7 @@ def render(
         "",
     ]
     lines += _comparison(train, evaluate, compare or {})
-    lines += _baselines(evaluate, baselines)
+    lines += _baselines(evaluate, baselines, train, study)
     lines += [
         "## Thresholds (stage `calibrate`)",
         "",
@@ -298,12 +298,15 @@ def _stands(ours: dict | None, theirs: dict | None, pct: bool = True) -> str:
     return f"not distinguishable ({size}; the intervals overlap)"
 
 
-def _baselines(evaluate: dict, baselines: dict | None) -> list[str]:
+def _baselines(
+    evaluate: dict, baselines: dict | None, train: dict, study: dict | None
+) -> list[str]:
     """Ours (greedy and final) and every baseline on the held-out starts, and where ours stands."""
     lines = ["## Ours against the baselines on the held-out yardstick", ""]
     if not baselines:
         return lines + ["The baselines were not measured (stage `baselines`).", ""]
-    names = [k for k in baselines if k != "settings"]
+    names = [k for k in baselines if k not in ("settings", "deep")]
+    deep = (baselines.get("deep") or {}).get("kinds", {})
     s = baselines["settings"]
     lines += [
         f"Every policy from the same {evaluate.get('greedy', {}).get('heldout', {}).get('starts', '–')} "
@@ -318,6 +321,7 @@ def _baselines(evaluate: dict, baselines: dict | None) -> list[str]:
     ]
     rows = {f"ours, {q}": evaluate.get(q) for q in ("greedy", "final")}
     rows |= {n: baselines[n] for n in names}
+    rows |= {f"{k} ({e['budget']:,} env steps per run)": e for k, e in deep.items()}
     for label, e in rows.items():
         if not e:
             continue
@@ -337,12 +341,86 @@ def _baselines(evaluate: dict, baselines: dict | None) -> list[str]:
         )
     g = evaluate.get("greedy", {}).get("heldout")
     lines += ["", "Where ours (greedy) stands, from the numbers above:", ""]
-    for n in names:
-        h = baselines[n]["heldout"]
+    for n in [*names, *deep]:
+        h = (baselines[n] if n in names else deep[n])["heldout"]
         lines.append(
             f"- against `{n}`: held-out success {_stands(g and g['success'], h['success'])}; "
             f"SPL {_stands(g and g['spl'], h['spl'], pct=False)}."
         )
+    return lines + [""] + _sample_efficiency(train, evaluate, baselines, study)
+
+
+def _sample_efficiency(
+    train: dict, evaluate: dict, baselines: dict, study: dict | None
+) -> list[str]:
+    """The figure, and per learner the env steps it took to reach the goal's success."""
+    from homing.analysis.sample_efficiency import GOAL, curves, steps_to
+
+    c = curves(train, evaluate, baselines, study)
+    if not (baselines.get("deep") or {}).get("kinds"):
+        return []
+    lines = [
+        "### Sample efficiency",
+        "",
+        "![sample efficiency](figures/sample_efficiency.png)",
+        "",
+        "Greedy success from the held-out starts against the env steps of training per run: ours "
+        "at the study's budget (its held-out subset) and at the train stage's (every held-out "
+        "start); each deep baseline at each of its saves (the subset; the last save every "
+        "held-out start). Trained on the same env, reward, termination, step limit and training "
+        "starts. Resolution: a learner's steps to the goal are only known to the nearest "
+        "measured point.",
+        "",
+        f"| learner | points measured (env steps per run) | success at the most steps | "
+        f"env steps to {100 * GOAL:.0f} % held-out success |",
+        "|---|---|---|---|",
+    ]
+    reached = {}
+    for label, points in c.items():
+        reached[label] = steps_to(points)
+        last = points[-1]
+        got = reached[label]
+        steps = ", ".join(f"{p['env_steps']:,.0f}" for p in points)
+        lines.append(
+            f"| {label} | {steps} | "
+            f"{_ci(last['success'])} (of {last['starts']} starts) | "
+            f"{f'{got:,.0f}' if got is not None else 'not within budget'} |"
+        )
+    ours = next((k for k in c if k.startswith("ours")), None)
+    lines += ["", "Where ours stands on sample efficiency, from the table:", ""]
+    for label, points in c.items():
+        if label == ours:
+            continue
+        if ours is None:
+            lines.append(f"- against `{label}`: not comparable (ours not measured).")
+            continue
+        mine, theirs = reached[ours], reached[label]
+        top, their_top = c[ours][-1], points[-1]
+        if mine is not None and mine == theirs:
+            verdict = f"both reached {100 * GOAL:.0f} % first at {mine:,.0f} env steps"
+        elif mine is not None and theirs is not None:
+            verdict = f"ours reached {100 * GOAL:.0f} % in {theirs / mine:.2g}× fewer env steps"
+            if mine > theirs:
+                verdict = (
+                    f"`{label}` reached {100 * GOAL:.0f} % in {mine / theirs:.2g}× fewer env steps"
+                )
+        elif mine is not None:
+            verdict = (
+                f"ours reached {100 * GOAL:.0f} % at {mine:,.0f} env steps; `{label}` did not within its "
+                f"{their_top['env_steps']:,.0f}"
+            )
+        elif theirs is not None:
+            verdict = (
+                f"`{label}` reached {100 * GOAL:.0f} % at {theirs:,.0f} env steps; ours did not within "
+                f"its {top['env_steps']:,.0f}"
+            )
+        else:
+            verdict = (
+                f"neither reached {100 * GOAL:.0f} %; ours at {top['env_steps']:,.0f} env steps per run "
+                f"against `{label}` at {their_top['env_steps']:,.0f}: held-out success "
+                f"{_stands(top['success'], their_top['success'])}"
+            )
+        lines.append(f"- against `{label}`: {verdict}.")
     return lines + [""]
 
 

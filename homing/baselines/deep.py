@@ -21,55 +21,20 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from pydantic import Field
 
+from homing.baselines.deep_config import DQNConfig, Kind, PPOConfig
 from homing.experiment.spec import RunSpec
-from homing.params import Strict
 
 if TYPE_CHECKING:
     import gymnasium as gym
 
     from homing.vision import HomingVision
 
-Kind = Literal["ppo_cnn", "ppo_mlp", "dqn_mlp"]
-"""ppo_cnn: PPO, CnnPolicy, pixels + goal; ppo_mlp / dqn_mlp: PPO / DQN, MlpPolicy, φ."""
+__all__ = ["DQNConfig", "DeepSpec", "Kind", "PPOConfig", "load_policy", "train"]
 MANIFEST = "deep.json"
-Positive = Annotated[float, Field(gt=0)]
-Fraction = Annotated[float, Field(ge=0, le=1)]
-
-
-class PPOConfig(Strict):
-    """PPO's settings; every default is Stable-Baselines3 2.9's own."""
-
-    n_steps: Annotated[int, Field(ge=2)] = 2048
-    batch_size: Annotated[int, Field(ge=2)] = 64
-    n_epochs: Annotated[int, Field(ge=1)] = 10
-    learning_rate: Positive = 3e-4
-    gamma: Fraction = 0.99
-    gae_lambda: Fraction = 0.95
-    clip_range: Positive = 0.2
-    ent_coef: Annotated[float, Field(ge=0)] = 0.0
-    vf_coef: Positive = 0.5
-    max_grad_norm: Positive = 0.5
-
-
-class DQNConfig(Strict):
-    """DQN's settings; every default is Stable-Baselines3 2.9's own."""
-
-    learning_rate: Positive = 1e-4
-    buffer_size: Annotated[int, Field(ge=1)] = 1_000_000
-    learning_starts: Annotated[int, Field(ge=0)] = 100
-    batch_size: Annotated[int, Field(ge=1)] = 32
-    gamma: Fraction = 0.99
-    train_freq: Annotated[int, Field(ge=1)] = 4
-    gradient_steps: Annotated[int, Field(ge=1)] = 1
-    target_update_interval: Annotated[int, Field(ge=1)] = 10_000
-    exploration_fraction: Fraction = 0.1
-    exploration_initial_eps: Fraction = 1.0
-    exploration_final_eps: Fraction = 0.05
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -83,20 +48,12 @@ class DeepSpec(RunSpec):
     budget: int
     """Env steps of training."""
     saves: int
-    """Models saved at budget × k / saves, k = 0..saves (untrained first, final last)."""
+    """Models saved at budget × k / saves, k = 0..saves (untrained first, final last);
+    1 <= saves <= budget, and ``algo`` the kind's config: ``DeepParams`` checks both."""
     near: tuple[float, float]
     """The termination region (calibrate's near radius, heading): no start is drawn inside."""
     downsample: int = 1
     """ppo_cnn: images shrunk by this factor per side (``gym_wrappers.GoalStack``)."""
-
-    def __post_init__(self) -> None:
-        want = DQNConfig if self.kind == "dqn_mlp" else PPOConfig
-        if not isinstance(self.algo, want):
-            raise ValueError(f"{self.kind} takes a {want.__name__}, got {type(self.algo).__name__}")
-        if self.budget < self.saves or self.saves < 1:
-            raise ValueError(
-                f"budget {self.budget} and saves {self.saves}: need 1 <= saves <= budget"
-            )
 
 
 def save_steps(budget: int, saves: int) -> list[int]:
@@ -212,7 +169,7 @@ class DeepPolicy:
         pass
 
     def act(self, obs: np.ndarray, info: dict) -> int:
-        action, _ = self.model.predict(self._encode(obs), deterministic=True)
+        action, _ = self.model.predict(self._encode(obs, info), deterministic=True)
         return int(action)
 
 
@@ -222,12 +179,18 @@ def saved_steps(out: Path) -> list[int]:
 
 
 def load_policy(
-    out: Path, steps: int, vision: HomingVision, stored_views: list[np.ndarray]
+    out: Path,
+    steps: int,
+    vision: HomingVision,
+    stored_views: list[np.ndarray],
+    share: bool = False,
 ) -> DeepPolicy:
     """The policy saved in run directory ``out`` at ``steps`` env steps.
 
     ``vision`` and ``stored_views``: the evaluation experiment's (``Experiment.vision``,
-    ``stored_images(spec)``); ``vision`` is copied, never changed."""
+    ``stored_images(spec)``). ``vision`` is copied, never changed, unless ``share``: then the
+    saved σ is loaded into it and a features policy reads φ from ``info["measures"]``, which
+    the env computed with it (one φ per step, not two; the JDM termination does not read σ)."""
     import copy
 
     from stable_baselines3 import DQN, PPO
@@ -241,12 +204,14 @@ def load_policy(
     model = cls.load(model_path(out, steps), device="cpu")
     if kind == "ppo_cnn":
         stack = GoalStack(stored_views, manifest["downsample"])
-        return DeepPolicy(model, kind, stack)
-    own = copy.deepcopy(vision)
+        return DeepPolicy(model, kind, lambda obs, info: stack(obs))
+    own = vision if share else copy.deepcopy(vision)
     with np.load(vision_path(out, steps)) as data:
         own.load_state_dict({k: data[k] for k in data.files})
 
-    def features(image: np.ndarray) -> np.ndarray:
+    def features(image: np.ndarray, info: dict) -> np.ndarray:
+        if share:
+            return np.asarray(info["measures"].phi, dtype=np.float32)
         return own.observe(image, update_sigma=False).phi.astype(np.float32)
 
     return DeepPolicy(model, kind, features)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pydantic
 
-from homing.analysis import figures
+from homing.analysis import figures, sample_efficiency
 from homing.analysis.animation import learning_animation
 from homing.analysis.calibration_figures import fig1_rotation, jdm_map
 from homing.analysis.report import render
@@ -188,6 +188,9 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
     baselines = read_json(base, "baselines") if base.is_file() else None
     study_json = data / "metrics/study.json"
     study = read_json(study_json, "study", StudyMetrics) if study_json.is_file() else None
+    if baselines and (baselines.get("deep") or {}).get("kinds"):
+        curves = sample_efficiency.curves(train_metrics, evaluate_metrics, baselines, study)
+        sample_efficiency.figure(curves, out / "sample_efficiency.png")
     return render(
         train_metrics, evaluate_metrics, used, sigma_change, meta, compare, baselines, study
     )

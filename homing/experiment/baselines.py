@@ -7,6 +7,10 @@ calibrated); the baselines of ``baselines.catchment`` also run the catchment gri
 judged by the evaluation's own rule and summarised by its own code (success, SPL, path ratio,
 false terminations, intervals over seeds): a baseline's figures read as a trained run's do.
 
+The deep baselines of ``baselines.deep`` (homing/experiment/deep_baselines.py) train first,
+then run the same way from their saved models; ``summary["deep"]`` holds their figures and
+their held-out success against env steps.
+
 A stochastic baseline runs once per seed, and its intervals are over seeds; a deterministic
 one runs once (one trial: its figures have no interval). Episodes are not logged: every
 baseline is cheap to rerun and deterministic for its seed.
@@ -20,6 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from homing.experiment.config import BaselinesParams, EvaluateParams, HeldoutParams
+from homing.experiment.deep_baselines import deep_baselines
 from homing.experiment.evaluate import (
     CATCHMENT_CHUNK,
     catchment_summary,
@@ -139,6 +144,10 @@ def baselines(inputs: Inputs, yardstick_path: Path, out: Path) -> BaselinesResul
             "seeds": seeds(name),
             "catchment": catchment_summary([r for r in catch if r["policy"] == name], yardstick, p),
         }
+    if b.deep.run:
+        deep, deep_rows = deep_baselines(inputs, yardstick, fields, out / "deep")
+        summary["deep"] = deep
+        rows += deep_rows
     summary["settings"] = {
         "configuration": params.train.config,
         "max_episode_steps": p.max_episode_steps,

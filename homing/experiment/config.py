@@ -16,6 +16,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
+from homing.baselines.deep_config import DQNConfig, Kind, PPOConfig
 from homing.errors import ParamsError
 from homing.experiment.calibrate import CalibrateConfig
 from homing.experiment.starts import StartsConfig
@@ -307,6 +308,43 @@ class PlannerBaselineParams(Strict):
     """Plan again when the robot is this far (m) from where the plan put it (an abduction)."""
 
 
+class DeepParams(Strict):
+    """``baselines.deep``: deep-RL baselines trained on our env, reward, termination and
+    training starts (homing/baselines/deep.py), every kind once per seed."""
+
+    run: list[Kind]
+    """Which kinds ([]: none)."""
+    seeds: Seeds
+    budget: Steps
+    """Env steps of training per run (kind × seed)."""
+    saves: Steps
+    """Models saved at budget × k / saves, k = 0..saves, each measured on the held-out starts
+    (the study's subset; the last one, all of them): the sample-efficiency curve's points."""
+    downsample: Annotated[int, Field(ge=1, le=8)]
+    """ppo_cnn: the camera image and the stored views shrunk by this factor per side."""
+    ppo_cnn: PPOConfig
+    ppo_mlp: PPOConfig
+    dqn_mlp: DQNConfig
+
+    @model_validator(mode="after")
+    def _consistent(self) -> DeepParams:
+        if len(set(self.run)) != len(self.run):
+            raise ValueError("run: each kind once")
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ValueError("seeds: must be distinct")
+        if self.saves > self.budget:
+            raise ValueError(f"saves: at most budget ({self.budget}), one save per env step")
+        for kind in ("ppo_cnn", "ppo_mlp"):
+            c: PPOConfig = getattr(self, kind)
+            if kind in self.run and c.batch_size > c.n_steps:
+                raise ValueError(f"{kind}.batch_size: at most {kind}.n_steps ({c.n_steps})")
+        return self
+
+
+CNN_MIN_SIDE = 36
+"""SB3's NatureCNN (8/4, 4/2, 3/1 convolutions) needs images at least this many pixels a side."""
+
+
 class BaselinesParams(Strict):
     """Section ``baselines``: policies that do not learn, on the yardstick with the evaluate
     stage's step limit, abduction and intervals (homing/baselines/)."""
@@ -321,6 +359,7 @@ class BaselinesParams(Strict):
     workers: Workers
     descent: DescentParams
     planner: PlannerBaselineParams
+    deep: DeepParams
 
     @model_validator(mode="after")
     def _known(self) -> BaselinesParams:
@@ -434,6 +473,16 @@ class Params(Strict):
         if any(e == 0 or abs(e) > n for e in self.analyze.animation_episodes):
             raise ValueError(
                 f"analyze.animation_episodes: each must be 1..{n} or -1..-{n} (train.episodes)"
+            )
+        deep, camera = self.baselines.deep, self.world.camera
+        if (
+            "ppo_cnn" in deep.run
+            and min(camera.width, camera.height) // deep.downsample < CNN_MIN_SIDE
+        ):
+            raise ValueError(
+                f"baselines.deep.downsample: {deep.downsample} shrinks the {camera.width} x "
+                f"{camera.height} camera below {CNN_MIN_SIDE} pixels a side, too small for "
+                "ppo_cnn's CNN; choose a smaller factor"
             )
         if self.train.config not in self.variant_names:
             raise ValueError(
