@@ -69,6 +69,7 @@ def figure(curves: dict[str, list[dict]], out: Path, goal: float = GOAL) -> None
 
     fig, ax = plt.subplots(figsize=(7.5, 4.6), layout="constrained")
     colours = plt.get_cmap("tab10")
+    right = 100.0
     for i, (label, points) in enumerate(curves.items()):
         x = np.array([p["env_steps"] for p in points], dtype=float)
         s = [p["success"] for p in points]
@@ -77,16 +78,19 @@ def figure(curves: dict[str, list[dict]], out: Path, goal: float = GOAL) -> None
         high = np.array([np.nan if e["ci_high"] is None else e["ci_high"] for e in s])
         c = colours(i)
         ax.plot(x, mean, "o-", color=c, label=label, lw=1.6, ms=4)
-        if np.isfinite(low).any():
+        if np.isfinite(low).any():  # a band between points, a bar at each (one point: a bar)
             ax.fill_between(x, low, high, color=c, alpha=0.18, lw=0)
+            err = np.nan_to_num(np.vstack([mean - low, high - mean]))
+            ax.errorbar(x, mean, yerr=err, fmt="none", ecolor=c, elinewidth=1, capsize=3)
+        right = max(right, float(x.max()))
     ax.axhline(goal, color="0.4", ls=":", lw=1)
     ax.set_xscale("symlog", linthresh=100)
-    ax.set_xlim(left=0)
+    ax.set_xlim(0, right * 2)
     ax.text(0, goal, f" {100 * goal:.0f} %", va="bottom", color="0.4", fontsize=8)
     ax.set_ylim(-0.03, 1.03)
     ax.set_xlabel("env steps of training per run (symlog: linear below 100)")
     ax.set_ylabel("greedy success from the held-out starts")
-    ax.set_title("Sample efficiency (bands: intervals over seeds)", fontsize=10)
+    ax.set_title("Sample efficiency (bands and bars: intervals over seeds or trials)", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8, loc="upper left")
     fig.savefig(out, dpi=120)
