@@ -220,6 +220,7 @@ def test_the_deep_baselines_train_and_run_on_the_yardstick_as_a_stage(inputs):
     from homing.analysis.report import _sample_efficiency
     from homing.experiment.baselines import baselines
     from homing.experiment.study import heldout_subset
+    from homing.experiment.train import tsv_text
 
     root = inputs.snapshots.parent
     p = inputs.params
@@ -248,12 +249,13 @@ def test_the_deep_baselines_train_and_run_on_the_yardstick_as_a_stage(inputs):
         assert all(c["success"]["n"] == 2 for c in e["curve"])  # over the two seeds
         assert e["heldout"]["starts"] == len(held) and e["seeds"] == [0, 1]
         rows = [r for r in result.rows if r["policy"] == kind]
-        assert len(rows) == 2 * len(final) and all(r["env_steps"] == 48 for r in rows)
+        assert len(rows) == 2 * len(final)
         assert all(r["steps"] <= 12 for r in rows)
         reached = e["steps_to_goal"]
         assert reached is None or reached in (0, 24, 48)
     mine = [r for r in result.rows if r["policy"] == "ppo_mlp"]
     assert [r["path_m"] for r in mine[: len(final)]] != [r["path_m"] for r in mine[len(final) :]]
+    assert tsv_text(result.rows).count("\n") == 1 + len(result.rows)  # one episodes.tsv
     again = baselines(inputs, root / "yardstick.json", root / "again")
     assert again.rows == result.rows  # same seeds, same weights, same episodes
 

@@ -59,7 +59,7 @@ def train_job(spec: DeepSpec, progress=None) -> dict[str, Any]:
 
 
 def evaluate_job(spec: DeepEvalSpec, progress=None) -> dict[str, Any]:
-    """The save's episodes, one judged row each (``env_steps``: the save's training steps)."""
+    """The save's episodes, one judged row each (the columns of every baseline's rows)."""
     from homing.baselines.deep import load_policy, stored_images
     from homing.experiment.evaluate import run_episode, start_row
 
@@ -71,8 +71,7 @@ def evaluate_job(spec: DeepEvalSpec, progress=None) -> dict[str, Any]:
     for i, s in enumerate(spec.starts):
         displaced = tuple(s["displaced_to"]) if s["displaced_to"] else None
         o = run_episode(x, tuple(s["pose"]), policy, displaced, p.abduct_after)
-        row = start_row(spec.trial, spec.kind, s, o, spec.judge_views, h)
-        rows.append(row | {"env_steps": spec.steps})
+        rows.append(start_row(spec.trial, spec.kind, s, o, spec.judge_views, h))
         steps += o.steps
         if progress:
             progress("episode", spec.trial, i, o.steps)
