@@ -8,15 +8,8 @@ from pathlib import Path
 from homing.errors import exit_on_error
 from homing.experiment.baselines import baselines
 from homing.experiment.inputs import Inputs, stage_parser
+from homing.experiment.stats import shown
 from homing.experiment.train import write_tsv
-
-
-def _ci(e: dict) -> str:
-    if e["mean"] is None:
-        return "–"
-    if e["ci_low"] is None:
-        return f"{e['mean']:.2f}"
-    return f"{e['mean']:.2f} [{e['ci_low']:.2f}, {e['ci_high']:.2f}]"
 
 
 @exit_on_error
@@ -40,18 +33,18 @@ def main() -> None:
         e = result.summary[name]
         line = (
             f"baselines[{name}, {len(e['seeds'])} run(s)]: held-out success "
-            f"{_ci(e['heldout']['success'])}, SPL {_ci(e['heldout']['spl'])}, "
+            f"{shown(e['heldout']['success'])}, SPL {shown(e['heldout']['spl'])}, "
             f"false terminations {e['false_terminations']}"
         )
         if e["catchment"]:
-            line += f", catchment {_ci(e['catchment']['share'])} of the grid"
+            line += f", catchment {shown(e['catchment']['share'])} of the grid"
         print(line)
     for kind, e in result.summary.get("deep", {}).get("kinds", {}).items():
         reached = e["steps_to_goal"]
         goal = "not within budget" if reached is None else f"at {reached} env steps"
         print(
             f"baselines.deep[{kind}, {len(e['seeds'])} seeds, {e['budget']} env steps each]: "
-            f"held-out success {_ci(e['heldout']['success'])}, SPL {_ci(e['heldout']['spl'])}; "
+            f"held-out success {shown(e['heldout']['success'])}, SPL {shown(e['heldout']['spl'])}; "
             f"80 % held-out success {goal}"
         )
 

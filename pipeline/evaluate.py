@@ -9,16 +9,9 @@ from pathlib import Path
 from homing.errors import exit_on_error
 from homing.experiment.evaluate import evaluate
 from homing.experiment.inputs import Inputs, stage_parser
+from homing.experiment.stats import shown
 from homing.experiment.train import write_tsv
 from homing.files import write_json
-
-
-def _ci(e: dict) -> str:
-    if e["mean"] is None:
-        return "–"
-    if e["ci_low"] is None:
-        return f"{e['mean']:.2f}"
-    return f"{e['mean']:.2f} [{e['ci_low']:.2f}, {e['ci_high']:.2f}]"
 
 
 @exit_on_error
@@ -42,13 +35,15 @@ def main() -> None:
         e = s[policy]
         print(
             f"evaluate[{s['run']['name']}, {policy}]: "
-            f"held-out success {_ci(e['heldout']['success'])}, "
-            f"SPL {_ci(e['heldout']['spl'])}, from the training start "
+            f"held-out success {shown(e['heldout']['success'])}, "
+            f"SPL {shown(e['heldout']['spl'])}, from the training start "
             f"{e['training_start_successes']}/{e['trials']}, "
             f"false terminations {e['false_terminations']}"
         )
     if s["catchment"]:
-        print(f"evaluate[{s['run']['name']}]: catchment {_ci(s['catchment']['share'])} of the grid")
+        print(
+            f"evaluate[{s['run']['name']}]: catchment {shown(s['catchment']['share'])} of the grid"
+        )
     st = s["stability"]
     print(
         f"evaluate[{s['run']['name']}]: {st['stable_trials']}/{st['n_trials']} trials stable, "

@@ -126,6 +126,8 @@ def _stage_inputs(sources: dict[str, di.Source], root: Path) -> Path:
     their stored views and thresholds."""
     params = yaml.safe_load((sources["params.yaml"].root / "params.yaml").read_text())
     params["world"]["camera"].update(width=32, height=24)
+    deep = params["baselines"]["deep"]  # ppo_cnn's CNN needs 36 pixels a side
+    deep["run"] = [k for k in deep["run"] if k != "ppo_cnn"]
     root.mkdir()
     (root / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     import shutil

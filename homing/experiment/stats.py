@@ -63,3 +63,13 @@ def interval(
     if not (math.isfinite(low) and math.isfinite(high)):  # a degenerate resample set
         low, high = float(v.min()), float(v.max())
     return Estimate(mean, low, high, int(v.size), level)
+
+
+def shown(e: dict) -> str:
+    """An estimate as the metrics hold it (``mean``, ``ci_low``, ``ci_high``), for a stage's
+    summary line: 'mean [low, high]', the mean alone without an interval, '–' without a mean."""
+    if e["mean"] is None:
+        return "–"
+    if e["ci_low"] is None:
+        return f"{e['mean']:.2f}"
+    return f"{e['mean']:.2f} [{e['ci_low']:.2f}, {e['ci_high']:.2f}]"
