@@ -51,6 +51,7 @@ def inputs(tmp_path_factory) -> Inputs:
     os.environ.setdefault("LP_NUM_THREADS", "1")
     data = read_params(PARAMS_FILE)
     data["world"]["camera"].update(width=64, height=48)
+    data["baselines"]["deep"]["run"] = ["ppo_mlp", "dqn_mlp"]  # ppo_cnn needs 36 pixels a side
     params = validate(Params, data, "")
     out = tmp_path_factory.mktemp("snapshots")
     poses = snapshots.stored_view_poses(params.world, params.snapshots)

@@ -48,7 +48,18 @@ TINY = {
         "max_episode_steps": 8,
         "resamples": 100,
     },
-    "baselines": {"seeds": [0, 1], "catchment": ["descent_jdm"]},
+    "baselines": {
+        "seeds": [0, 1],
+        "catchment": ["descent_jdm"],
+        # ppo_cnn's CNN needs 36 pixels a side (tests/test_deep_baselines.py runs it)
+        "deep": {
+            "run": ["ppo_mlp"],
+            "seeds": [0],
+            "budget": 32,
+            "saves": 1,
+            "ppo_mlp": {"n_steps": 16, "batch_size": 8, "n_epochs": 1},
+        },
+    },
     "analyze": {"smooth": 1},
 }
 
