@@ -4,7 +4,7 @@ killed, a damaged checkpoint. In each the stage ends with one line saying what h
 kept and how to go on; the finished episodes and the last checkpoints stay readable; and the
 re-run ends with every file byte for byte as an uninterrupted run's.
 
-A tiny real project (64x48 camera, 2 trials x 3 episodes of at most 15 steps, 2 workers) runs
+A tiny real project (64x48 camera, 2 trials x 20 episodes of at most 15 steps, 2 workers) runs
 the real pipeline scripts in subprocesses. Full disks are small tmpfs mounts and read-only
 outputs read-only bind mounts: tests that need them are skipped where mounting is not allowed.
 """
@@ -133,12 +133,18 @@ def last_line(stderr: str) -> str:
     return lines[-1] if lines else ""
 
 
+EPISODES = 20
+"""Per trial of the tiny project."""
+
+
 @pytest.fixture(scope="module")
 def project(tmp_path_factory) -> Path:
     """Stored views, thresholds and an uninterrupted run (data/reference) of the tiny project."""
     root = tmp_path_factory.mktemp("faults")
     params = merge(yaml.safe_load(PARAMS_FILE.read_text()), TINY)
-    params["train"].update(seeds=[0, 1], episodes=3, workers=2)
+    # Enough episodes that a fault sent a moment into episode 1 lands before the end on an idle
+    # machine too (at 3 per trial the run could finish first).
+    params["train"].update(seeds=[0, 1], episodes=EPISODES, workers=2)
     (root / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     for cmd in (
         script("snapshots.py", "--out", "data/snapshots"),
@@ -249,7 +255,7 @@ def test_sigterm_at_a_random_step_stops_in_one_line_and_it_resumes(project):
     assert proc.returncode == 2, err[-2000:]
     assert line.startswith("error: stopped by SIGTERM: the finished episodes"), line
     assert line.endswith("run `dvc repro train` to resume"), line
-    assert sum(kept(line, out).values()) < 6  # really stopped part way
+    assert sum(kept(line, out).values()) < 2 * EPISODES  # really stopped part way
     code, line = run(project, out)
     assert code == 0, line
     assert_as_uninterrupted(project, out)
