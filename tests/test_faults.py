@@ -371,3 +371,16 @@ def test_a_log_on_a_full_disk_names_its_file_and_closes(tmp_path):
         assert full.value.errno == errno.ENOSPC
         assert full.value.filename == str(path) + ".part"
         assert w._file.closed and not path.exists()  # a torn .part, never a finished name
+
+
+def test_a_log_opened_on_a_full_disk_names_its_file(tmp_path):
+    from homing.records import EpisodeWriter, RunMeta
+
+    with tmpfs(tmp_path / "disk", "16k") as disk:
+        fill(disk)
+        path = disk / "episode_0000.mcap"
+        with pytest.raises(OSError) as full:  # the header's flush, not the close after it
+            EpisodeWriter(path, RunMeta(params={}, seed=0), trial=0, episode=0)
+        assert full.value.errno == errno.ENOSPC
+        assert full.value.filename == str(path) + ".part"
+        assert not path.exists()

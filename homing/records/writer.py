@@ -162,7 +162,8 @@ class EpisodeWriter:
             with self._naming():
                 self._start(chunk_size)
         except BaseException:
-            self._file.close()
+            with contextlib.suppress(OSError):  # its flush fails on the same full disk
+                self._file.close()
             raise
 
     # -- set-up --------------------------------------------------------------------------
