@@ -139,6 +139,8 @@ def test_every_stage_writes_outputs_that_make_sense(project):
         "## Configurations on the same yardstick" in report
         and "figures/catchment_map.png" in report
     )
+    # A deep baseline trained at its own budget is not set against ours as if matched.
+    assert "`ppo_mlp`" in report and "at unequal budgets" in report
     # Reproducible: nothing changed, nothing reruns.
     again = dvc("status", cwd=project)
     assert "up to date" in again.stdout, again.stdout

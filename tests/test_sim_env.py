@@ -159,5 +159,8 @@ def test_the_one_pass_shader_refuses_a_minimal_shader_it_was_not_written_for():
     one_pass = one_pass_gbuffer(minimal)
     assert "outColorRaw" not in one_pass and "outPositionSegmentation" not in one_pass
     assert one_pass.count("outColor") == 2  # declared and written
+    assert "samplerBRDFLUT" not in one_pass and "IBL(diffuseAlbedo" not in one_pass
     with pytest.raises(SimError, match="world.camera.shader: minimal"):
         one_pass_gbuffer(minimal.replace("outColorRaw", "outColour"))
+    with pytest.raises(SimError, match="world.camera.shader: minimal"):
+        one_pass_gbuffer(minimal.replace("color += diffuseIBL", "color -= diffuseIBL"))

@@ -8,6 +8,13 @@ SAPIEN's minimal G-buffer shader, read from the installed package at run time, w
 output renamed to the picture's ``Color`` target and the position/segmentation output
 dropped: the same frames, bit for bit (tests/test_sim_env.py), with one pass and one render
 target less (README, "Speed").
+
+It also leaves out the image-based lighting (diffuse and specular IBL), which samples the
+environment map: the world sets none, so it samples SAPIEN's default black cubemap and adds
+zero to every pixel (the test above compares the frames bit for bit). Without it the shader no
+longer reads the BRDF lookup table, which SAPIEN otherwise computes on each process's first
+picture: 7-8 s of one core under lavapipe, plus about a fifth of each picture's time
+(docs/notebook.md, 2026-12-16: the first picture's 8 seconds).
 """
 
 from __future__ import annotations
@@ -24,6 +31,13 @@ from homing.errors import SimError
 
 ONE_PASS = "minimal_one_pass"
 _COLOUR_RAW, _COLOUR, _AUX = "outColorRaw", "outColor", "outPositionSegmentation"
+_LUT = "uniform sampler2D samplerBRDFLUT;"
+_IBL = """  color += diffuseIBL(diffuseAlbedo, wnormal);
+  color += specularIBL(fresnel, roughness,
+                       wnormal,
+                       mat3(cameraBuffer.viewMatrixInverse) * camDir);
+"""
+_LUT_READ = "texture(samplerBRDFLUT, vec2(roughness, dotNV)).xy"
 
 
 def shader_dir(name: str) -> str:
@@ -32,18 +46,32 @@ def shader_dir(name: str) -> str:
 
 
 def one_pass_gbuffer(minimal_gbuffer: str) -> str:
-    """SAPIEN's minimal G-buffer fragment shader, made to write the final colour itself.
+    """SAPIEN's minimal G-buffer fragment shader, made to write the final colour itself,
+    without the image-based lighting (zero: no environment map) and so without the BRDF table.
 
-    Checks that the text has the two outputs it expects (declared once, written once each), so
-    a SAPIEN with another minimal shader stops with a clear error instead of other frames."""
+    Checks that the text has the parts it changes (two outputs declared once and written once
+    each, the IBL lines, one table declared and read once), so a SAPIEN with another minimal
+    shader stops with a clear error instead of other frames."""
     lines = minimal_gbuffer.splitlines(keepends=True)
     aux = [line for line in lines if _AUX in line]
-    if len(aux) != 2 or minimal_gbuffer.count(_COLOUR_RAW) != 2 or _COLOUR + ";" in minimal_gbuffer:
+    lut = [line for line in lines if _LUT in line]
+    expected = (
+        len(aux) == 2
+        and minimal_gbuffer.count(_COLOUR_RAW) == 2
+        and _COLOUR + ";" not in minimal_gbuffer
+        and minimal_gbuffer.count(_IBL) == 1
+        and len(lut) == 1
+        and minimal_gbuffer.count("samplerBRDFLUT") == 2
+        and minimal_gbuffer.count(_LUT_READ) == 1
+    )
+    if not expected:
         raise SimError(
             f"sapien {sapien.__version__}'s minimal shader is not the one "
             f"'{ONE_PASS}' was written for (sapien 3.0.3); set world.camera.shader: minimal"
         )
-    kept = "".join(line for line in lines if _AUX not in line)
+    kept = "".join(line for line in lines if _AUX not in line and _LUT not in line)
+    # The specular term's function stays (unused, it needs a value for the table it read).
+    kept = kept.replace(_IBL, "").replace(_LUT_READ, "vec2(0.0)")
     return kept.replace(_COLOUR_RAW, _COLOUR)
 
 
