@@ -62,6 +62,9 @@ snapshots:                         # section IV-B: m stored views, same distance
 features:                          # section IV-C, IV-K: histograms and the RBF layer
   bin_size: 3                      # section V-A: b = 3 -> |B| = 86 bins, n = 3 * 86 * 3 = 774
   sigma_min: 0.001                 # ours: floor on sigma_i (eq. 19) while it is undefined
+  parts: 1                         # 1: the whole image (the paper). ours, an option: features from
+                                   #   P vertical strips (3: left, centre, right), each against the same
+                                   #   strip of the stored views; the JDM keeps the whole image
 
 calibrate:                         # ours: how psi and psi' are measured (the paper: "purely empirical")
   grid_spacing: 0.05               # arena grid, metres

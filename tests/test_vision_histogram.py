@@ -45,3 +45,17 @@ def test_rejects_wrong_shape_or_dtype():
         binner(np.zeros((4, 5, 3), np.uint8))
     with pytest.raises(ValueError):
         binner(np.zeros((4, 4, 3), np.float32))
+
+
+def test_part_histograms_sum_to_the_whole_images_bit_for_bit():
+    from homing.vision.histogram import HistogramBinner, PartHistograms
+
+    rng = np.random.default_rng(11)
+    image = rng.integers(0, 256, (120, 160, 3), dtype=np.uint8)
+    strips, whole = PartHistograms(3, image.shape, 3)(image)
+    np.testing.assert_array_equal(whole, HistogramBinner(3, image.shape)(image))
+    for p, (a, b) in enumerate([(0, 53), (53, 107), (107, 160)]):  # widths within a pixel
+        part = np.ascontiguousarray(image[:, a:b])
+        np.testing.assert_array_equal(strips[p], HistogramBinner(3, part.shape)(part))
+    with pytest.raises(ValueError, match="parts must be in"):
+        PartHistograms(3, image.shape, 161)

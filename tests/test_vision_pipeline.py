@@ -50,3 +50,44 @@ def test_state_dict_round_trip_reproduces_features(views, tmp_path):
     np.testing.assert_array_equal(a.observe(views[3]).phi, b.observe(views[3]).phi)
     with pytest.raises(ValueError):
         HomingVision(views[1:], FEATURES, 0.035, "min_channel_view").load_state_dict(a.state_dict())
+
+
+# -- image parts (features.parts): ours, beyond the whole-image measure --------------------------
+
+
+def test_strips_tell_apart_views_whose_whole_image_histograms_alias():
+    """The same two colours, left|right and right|left: one whole-image histogram, two views."""
+    red, blue = np.zeros((120, 80, 3), np.uint8), np.zeros((120, 80, 3), np.uint8)
+    red[..., 0], blue[..., 2] = 200, 200
+    home, mirrored = np.hstack([red, blue]), np.hstack([blue, red])
+    whole = HomingVision([home], FEATURES, 0.01, "min_view_mean")
+    parts = HomingVision([home], FEATURES.model_copy(update={"parts": 2}), 0.01, "min_view_mean")
+    for v in (whole, parts):
+        v.observe(home)  # σ from views of home alone: at its floor, so any difference shows
+        v.observe(home)
+    w, p = (v.observe(mirrored, update_sigma=False) for v in (whole, parts))
+    assert np.all(w.phi == 1.0) and w.home  # aliased: the whole image cannot tell them apart
+    assert p.home and np.array_equal(p.jdm, w.jdm)  # the JDM still reads the whole image...
+    assert p.phi.shape == (2 * 258,) and p.phi.min() < 1e-6  # ...the strips' features differ
+
+
+def test_parts_keep_the_whole_image_measures_and_multiply_the_features(views):
+    whole = HomingVision(views[:3], FEATURES, 0.01, "min_channel_view")
+    strips = HomingVision(
+        views[:3], FEATURES.model_copy(update={"parts": 3}), 0.01, "min_channel_view"
+    )
+    assert strips.n_features == 3 * whole.n_features == 3 * 774
+    np.testing.assert_array_equal(strips.stored, whole.stored)
+    for v in views:
+        a, b = whole.observe(v), strips.observe(v)
+        np.testing.assert_array_equal(a.hist, b.hist)
+        np.testing.assert_array_equal(a.jdm, b.jdm)
+        assert a.home == b.home and b.phi.shape == (3 * 774,)
+    # φ of stored view j = 1 is 1 over its whole block of P·|C|·|B| features at that view
+    at_view1 = strips.observe(views[1])
+    np.testing.assert_array_equal(at_view1.phi[774:1548], 1.0)
+
+
+def test_the_record_names_parts_only_where_they_are_not_the_whole_image():
+    assert "parts" not in FEATURES.recorded()
+    assert FEATURES.model_copy(update={"parts": 3}).recorded()["parts"] == 3

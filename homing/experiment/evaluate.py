@@ -558,7 +558,7 @@ def evaluate(inputs: Inputs, yardstick_path: Path, run_dir: Path, out: Path) -> 
     recorded = {
         "run": {"name": run.name, "fingerprint": run.fingerprint},
         "world": world.model_dump(),
-        "features": run.features.model_dump(),
+        "features": run.features.recorded(),
         "variant": run.variant.recorded(),
         "evaluate": p.model_dump(),
         "heldout": h.model_dump(),

@@ -58,7 +58,7 @@ class Inputs:
         """What a run's results depend on: its fingerprint and the logs' params record."""
         return {
             "world": self.params.world.model_dump(),
-            "features": self.params.features.model_dump(),
+            "features": self.params.features.recorded(),
             "variant": variant.recorded(),
             **sections,
             "thresholds": self.thresholds,

@@ -66,3 +66,43 @@ class HistogramBinner:
 def histograms(image: np.ndarray, bin_size: int) -> np.ndarray:
     """One-off (|C|, |B|) fraction histograms of an RGB uint8 image; bin index = value // b."""
     return HistogramBinner(bin_size, image.shape)(image)
+
+
+class PartHistograms:
+    """The fraction histograms of ``parts`` vertical strips of an image side by side (left to
+    right, widths differing by at most a pixel), and of the whole image from the same counts.
+
+    Ours, beyond the paper's whole-image measure: a strip keeps where in the view a colour is,
+    which whole-image histograms lose (views that hold the same colours in other places alias).
+    One ``np.bincount`` over every strip and channel (raw values offset by 256·(p·|C| + c)); the
+    whole image's counts are the strips' summed, so its histograms equal ``HistogramBinner``'s.
+    """
+
+    def __init__(self, bin_size: int, image_shape: tuple[int, int, int], parts: int):
+        self.whole = HistogramBinner(bin_size, image_shape)  # checks the shape
+        height, width, _ = image_shape
+        if not 1 <= parts <= width:
+            raise ValueError(f"parts must be in [1, {width}] for images {width} wide, got {parts}")
+        self.parts = parts
+        edges = np.linspace(0, width, parts + 1).round().astype(int)
+        part_of_column = np.repeat(np.arange(parts), np.diff(edges))
+        offsets = (part_of_column[None, :, None] * N_CHANNELS + np.arange(N_CHANNELS)) * 256
+        self._offsets = np.broadcast_to(offsets, image_shape).astype(np.uint16).reshape(-1)
+        self._buffer = np.empty(self._offsets.size, dtype=np.uint16)
+        self._pixels = (np.diff(edges) * height).astype(np.float64)  # per strip
+
+    def __call__(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The strips' (P, |C|, |B|) and the whole image's (|C|, |B|) fraction histograms."""
+        w = self.whole
+        if image.shape != w.image_shape or image.dtype != np.uint8:
+            raise ValueError(
+                f"expected uint8 image of shape {w.image_shape}, got {image.dtype} {image.shape}"
+            )
+        np.add(np.ascontiguousarray(image).reshape(-1), self._offsets, out=self._buffer)
+        size = self.parts * N_CHANNELS * 256
+        counts = np.bincount(self._buffer, minlength=size).reshape(self.parts, N_CHANNELS, 256)
+        binned = np.zeros((self.parts + 1, N_CHANNELS, w.n_bins), dtype=np.int64)
+        binned[:-1, :, : len(w._starts)] = np.add.reduceat(counts, w._starts, axis=2)
+        binned[-1] = binned[:-1].sum(axis=0)
+        whole = binned[-1] / w._n_pixels
+        return binned[:-1] / self._pixels[:, None, None], whole
