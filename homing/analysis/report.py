@@ -347,8 +347,8 @@ def _baselines(
         # A learned baseline at another budget: the gap says where each stands at its own
         # budget, not which learns more from the same steps (the sample-efficiency table).
         budgets = (
-            f" (at unequal budgets: ours {ours_steps:,.0f} env steps of training per trial, "
-            f"`{n}` {deep[n]['budget']:,} per run; the table below compares by steps)"
+            f"; at unequal budgets: ours {ours_steps:,.0f} env steps of training per trial, "
+            f"`{n}` {deep[n]['budget']:,} per run (the table below compares by steps)"
             if n in deep and deep[n]["budget"] != round(ours_steps)
             else ""
         )
