@@ -296,3 +296,33 @@ def test_bind_help_says_what_another_address_exposes() -> None:
     text = " ".join(proc.stdout.split())
     assert "--bind ADDRESS" in text and "default 127.0.0.1" in text
     assert "exposes the episode's images and data to anyone who can reach that address" in text
+
+
+def test_a_sigterm_before_popen_returns_still_stops_the_server(monkeypatch) -> None:
+    """The signal lands after the fork, before the handle is kept: the child is stopped too."""
+    import signal
+
+    from homing.records import serve
+
+    started: list[subprocess.Popen] = []
+    real = subprocess.Popen
+
+    def popen_then_signal(*args, **kwargs):
+        child = real(*args, **kwargs)
+        started.append(child)
+        os.kill(os.getpid(), signal.SIGTERM)  # as a scheduler would, at the worst moment
+        time.sleep(0.1)  # the handler runs here unless the signal is held
+        return child
+
+    def interrupt(*_):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    monkeypatch.setattr(serve.subprocess, "Popen", popen_then_signal)
+    try:
+        with pytest.raises(KeyboardInterrupt), serve.ViewerServer("127.0.0.1", GRPC + 8, WEB + 8):
+            pass
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        monkeypatch.undo()
+    assert started and started[0].poll() is not None, "the server outlived the signal"

@@ -12,15 +12,19 @@ reaches either by Rerun's own ``--connect --url`` path (``rr.script_setup``).
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import ipaddress
 import os
 import re
+import signal
 import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from types import TracebackType
 from urllib.parse import quote, urlsplit
@@ -160,6 +164,28 @@ def spawn_viewer(host: str = LOOPBACK, port: int = GRPC_PORT) -> str:
     return url
 
 
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """SIGTERM, SIGINT and SIGHUP held while the block runs, then handled as they came.
+
+    A handler that raises inside ``subprocess.Popen`` after the fork loses the child: Popen
+    never returns its handle, so nothing can stop it. Held, the signal is handled once the
+    handle is kept, and stopping the server then stops the child too."""
+    if threading.current_thread() is not threading.main_thread():
+        yield  # handlers run in the main thread only; nothing to hold here
+        return
+    came: list[int] = []
+    held = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
+    previous = {s: signal.signal(s, lambda n, _: came.append(n)) for s in held}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        for n in came:
+            signal.raise_signal(n)
+
+
 def _last_line(output: bytes) -> str:
     lines = [_ANSI.sub("", ln).strip() for ln in output.decode(errors="replace").splitlines()]
     return next((ln for ln in reversed(lines) if ln), "no output")[-200:]
@@ -223,14 +249,15 @@ class ViewerServer:
         # Its own process group (start_new_session): a Ctrl-C in the terminal reaches only
         # this process, which then disconnects its recording before stopping the server
         # (else both log errors).
-        self._proc = subprocess.Popen(
-            cmd,
-            stdin=subprocess.DEVNULL,
-            stdout=self._log,
-            stderr=self._log,
-            env=env,
-            start_new_session=True,
-        )
+        with _signals_deferred():  # a SIGTERM inside Popen would leave the child unstoppable
+            self._proc = subprocess.Popen(
+                cmd,
+                stdin=subprocess.DEVNULL,
+                stdout=self._log,
+                stderr=self._log,
+                env=env,
+                start_new_session=True,
+            )
         deadline = time.monotonic() + START_TIMEOUT
         while not all(_listening(self.host, port) for port, _ in self._ports()):
             if self._proc.poll() is not None:
