@@ -48,13 +48,17 @@ class HistogramBinner:
         self._buffer = np.empty(n_pixels * N_CHANNELS, dtype=np.uint16)
         self._starts = np.arange(0, 256, bin_size)  # first value of each non-empty bin
 
-    def __call__(self, image: np.ndarray) -> np.ndarray:
-        """Return the (|C|, |B|) float64 histograms of one image; each row sums to 1."""
+    def flat(self, image: np.ndarray) -> np.ndarray:
+        """The image's values in one contiguous row, after checking its shape and type."""
         if image.shape != self.image_shape or image.dtype != np.uint8:
             raise ValueError(
                 f"expected uint8 image of shape {self.image_shape}, got {image.dtype} {image.shape}"
             )
-        flat = np.ascontiguousarray(image).reshape(-1)
+        return np.ascontiguousarray(image).reshape(-1)
+
+    def __call__(self, image: np.ndarray) -> np.ndarray:
+        """Return the (|C|, |B|) float64 histograms of one image; each row sums to 1."""
+        flat = self.flat(image)
         np.add(flat, self._offsets, out=self._buffer)
         counts = np.bincount(self._buffer, minlength=256 * N_CHANNELS).reshape(N_CHANNELS, 256)
         hist = np.zeros((N_CHANNELS, self.n_bins))
@@ -94,11 +98,7 @@ class PartHistograms:
     def __call__(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The strips' (P, |C|, |B|) and the whole image's (|C|, |B|) fraction histograms."""
         w = self.whole
-        if image.shape != w.image_shape or image.dtype != np.uint8:
-            raise ValueError(
-                f"expected uint8 image of shape {w.image_shape}, got {image.dtype} {image.shape}"
-            )
-        np.add(np.ascontiguousarray(image).reshape(-1), self._offsets, out=self._buffer)
+        np.add(w.flat(image), self._offsets, out=self._buffer)
         size = self.parts * N_CHANNELS * 256
         counts = np.bincount(self._buffer, minlength=size).reshape(self.parts, N_CHANNELS, 256)
         binned = np.zeros((self.parts + 1, N_CHANNELS, w.n_bins), dtype=np.int64)
