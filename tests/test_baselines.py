@@ -280,3 +280,40 @@ def test_the_deep_baselines_train_and_run_on_the_yardstick_as_a_stage(inputs):
     figure = root / "sample_efficiency.png"
     sample_efficiency.figure(sample_efficiency.curves(train, evaluate, summary, None), figure)
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_another_runs_deep_baselines_join_the_report_at_their_own_budget(tmp_path):
+    import copy
+    import json
+
+    from homing.analysis import sample_efficiency
+    from homing.analysis.report import _baselines
+    from homing.errors import HomingError
+    from homing.experiment.analyze import with_deep_runs
+
+    metrics = ROOT / "data" / "metrics"
+    baselines, evaluate, train = (
+        json.loads((metrics / f"{name}.json").read_text())
+        for name in ("baselines", "evaluate", "train")
+    )
+    ours = round(train["total_steps"] / train["n_trials"])
+    other = copy.deepcopy(baselines)  # the same kinds, re-labelled as measured at ours' budget
+    for e in other["deep"]["kinds"].values():
+        e["budget"] = e["curve"][-1]["env_steps"] = ours
+    (tmp_path / "matched.json").write_text(json.dumps(other))
+    kinds = list(baselines["deep"]["kinds"])
+
+    merged = with_deep_runs(baselines, {"matched": str(tmp_path / "matched.json")})
+    assert list(merged["deep"]["kinds"]) == kinds + [f"{k}, matched" for k in kinds]
+    assert list(baselines["deep"]["kinds"]) == kinds  # the stage's own metrics untouched
+    text = "\n".join(_baselines(evaluate, merged, train, None))
+    for k in kinds:
+        stands = [line for line in text.splitlines() if line.startswith(f"- against `{k}")]
+        assert "at unequal budgets" in stands[0]
+        assert f"at the same budget, {ours:,} env steps" in stands[1]
+        assert f"| {k}, matched ({ours:,} env steps per run)" in text
+    assert set(sample_efficiency.curves(train, evaluate, merged, None)) >= {
+        f"{k}, matched" for k in kinds
+    }
+    with pytest.raises(HomingError, match="listed in analyze.compare_baselines as 'gone'"):
+        with_deep_runs(baselines, {"gone": str(tmp_path / "gone.json")})

@@ -346,12 +346,14 @@ def _baselines(
         h = (baselines[n] if n in names else deep[n])["heldout"]
         # A learned baseline at another budget: the gap says where each stands at its own
         # budget, not which learns more from the same steps (the sample-efficiency table).
-        budgets = (
-            f"; at unequal budgets: ours {ours_steps:,.0f} env steps of training per trial, "
-            f"`{n}` {deep[n]['budget']:,} per run (the table below compares by steps)"
-            if n in deep and deep[n]["budget"] != round(ours_steps)
-            else ""
-        )
+        budgets = ""
+        if n in deep and deep[n]["budget"] != round(ours_steps):
+            budgets = (
+                f"; at unequal budgets: ours {ours_steps:,.0f} env steps of training per trial, "
+                f"`{n}` {deep[n]['budget']:,} per run (the table below compares by steps)"
+            )
+        elif n in deep:
+            budgets = f"; at the same budget, {ours_steps:,.0f} env steps of training per run"
         lines.append(
             f"- against `{n}`: held-out success {_stands(g and g['success'], h['success'])}; "
             f"SPL {_stands(g and g['spl'], h['spl'], pct=False)}{budgets}."

@@ -13,6 +13,7 @@ from homing.analysis import figures, sample_efficiency
 from homing.analysis.animation import learning_animation
 from homing.analysis.calibration_figures import fig1_rotation, jdm_map
 from homing.analysis.report import render
+from homing.errors import HomingError
 from homing.experiment import heldout
 from homing.experiment.build import calibrated_for, load_thresholds
 from homing.experiment.calibrate import check_calibrated
@@ -64,6 +65,33 @@ class StudyMetrics(_Open):
     reference: str
     shortest_path_steps: int
     rankings: dict[str, dict]
+
+
+class DeepRunMetrics(_Open):
+    """What analyze reads of another run's baselines metrics (analyze.compare_baselines)."""
+
+    deep: dict
+
+
+def with_deep_runs(baselines: dict | None, runs: dict[str, str]) -> dict | None:
+    """``baselines`` with every deep kind of each listed run added as ``"<kind>, <label>"``:
+    the report's tables and the sample-efficiency figure then show them beside the stage's."""
+    if not baselines or not runs:
+        return baselines
+    out = {**baselines, "deep": {**(baselines.get("deep") or {})}}
+    kinds = out["deep"]["kinds"] = dict(out["deep"].get("kinds") or {})
+    for label, name in runs.items():
+        path = Path(name)
+        if not path.is_file():
+            raise HomingError(
+                f"{path}: listed in analyze.compare_baselines as {label!r}, but there is no such "
+                'file; write it with pipeline/baselines.py (README, "Deep-RL baselines") or '
+                "take it out of params.yaml"
+            )
+        other = read_json(path, "baselines", DeepRunMetrics)
+        for kind, e in (other["deep"].get("kinds") or {}).items():
+            kinds[f"{kind}, {label}"] = e
+    return out
 
 
 EVALUATION_COLUMNS = ("trial", "start", "steps", "success")
@@ -186,6 +214,7 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
     used = calibrated_for(variant, thresholds)  # a subset of the stored views has its own ψ, ψ′
     base = data / "metrics/baselines.json"
     baselines = read_json(base, "baselines") if base.is_file() else None
+    baselines = with_deep_runs(baselines, params.analyze.compare_baselines)
     study_json = data / "metrics/study.json"
     study = read_json(study_json, "study", StudyMetrics) if study_json.is_file() else None
     if baselines and (baselines.get("deep") or {}).get("kinds"):

@@ -416,6 +416,10 @@ class AnalyzeParams(Strict):
     """Other runs measured on the yardstick, shown beside the train stage's in the report:
     label → the metrics JSON that ``pipeline/evaluate.py`` wrote for that run (README,
     "Measuring another run"). A listed file that is missing is named as such in the report."""
+    compare_baselines: dict[str, str]
+    """Other runs of the deep baselines, beside the stage's in the report's baselines and
+    sample-efficiency tables: label → the metrics JSON that ``pipeline/baselines.py`` wrote for
+    that run (README, "Deep-RL baselines": one at ours' budget). Only its deep kinds are read."""
 
 
 def _merge(base: dict, over: dict) -> dict:
