@@ -139,14 +139,19 @@ def weights(path: Path) -> dict[str, bytes]:
         ("dqn_mlp", deep.DQNConfig(learning_starts=32, target_update_interval=50)),
     ],
 )
-def test_a_seed_gives_the_same_weights_byte_for_byte(small, tmp_path, kind, algo):
+def test_a_seed_gives_the_same_files_byte_for_byte(small, tmp_path, kind, algo):
     start = behind(view_poses(small.views)[3], 0.10, 40.0)
     a = spec_for(small, tmp_path / "a", kind, algo, 192, start, 30)
     b = replace(a, out=tmp_path / "b")
     other = replace(a, out=tmp_path / "c", seed=a.seed + 1)
-    final = [deep.train(s)[-1] for s in (a, b, other)]
+    runs = [deep.train(s) for s in (a, b, other)]
+    final = [r[-1] for r in runs]
     assert weights(final[0]) and weights(final[0]) == weights(final[1])
     assert weights(final[0]) != weights(final[2])  # the seed reaches the weights
+    # every file of the run, SB3's metadata too (it held wall-clock times and addresses)
+    assert sorted(p.name for p in a.out.iterdir()) == sorted(p.name for p in b.out.iterdir())
+    for path in a.out.iterdir():
+        assert path.read_bytes() == (b.out / path.name).read_bytes(), path.name
 
 
 @pytest.mark.slow

@@ -5,12 +5,12 @@ Each trains on the env our learner trains on (same reward, termination, step lim
 starts, ``gym_wrappers``) for a budget of env steps, saving the model at a few evenly spaced
 step counts so that held-out success can be drawn against env steps. ``load_policy`` turns a
 saved model into a policy with ``reset()`` / ``act(obs, info)``, greedy
-(``predict(deterministic=True)``). Same spec, same seed: the same weights, byte for byte.
+(``predict(deterministic=True)``). Same spec, same seed: the same files, byte for byte.
 
 Layout of a run directory::
 
     deep.json                 kind, downsample, the saved step counts
-    model_<steps>.zip         SB3's save at that many env steps
+    model_<steps>.zip         SB3's save at that many env steps (``save_model``)
     vision_<steps>.npz        σ statistics then (features kinds: φ depends on them)
 
 Saves are at 0 env steps (untrained) and ``saves`` evenly spaced counts up to the budget.
@@ -27,6 +27,7 @@ import numpy as np
 
 from homing.baselines.deep_config import DQNConfig, Kind, PPOConfig
 from homing.experiment.spec import RunSpec
+from homing.files import atomic_write
 
 if TYPE_CHECKING:
     import gymnasium as gym
@@ -100,6 +101,31 @@ def make_training_env(spec: DeepSpec) -> tuple[gym.Env, HomingVision]:
     return env, x.vision
 
 
+VOLATILE = ("start_time", "ep_info_buffer", "ep_success_buffer")
+"""What SB3 saves that no seed decides (wall-clock times, and episode records holding them)
+and that acting does not read."""
+
+
+def save_model(model, path: Path) -> None:
+    """``model.save`` keeping only what the seed decides, so the same spec and seed give the
+    same file on any machine: no wall-clock times, none of the reprs (memory addresses) SB3
+    writes beside each pickled object, no ``system_info.txt`` (the machine), and every member
+    dated 1980-01-01 as the tensors' members already are."""
+    import zipfile
+
+    model.save(path, exclude=list(VOLATILE))
+    with zipfile.ZipFile(path) as z:
+        members = {n: z.read(n) for n in z.namelist() if n != "system_info.txt"}
+    data = json.loads(members["data"])
+    for key, value in data.items():
+        if isinstance(value, dict) and ":serialized:" in value:  # the rest is repr
+            data[key] = {k: value[k] for k in (":type:", ":serialized:") if k in value}
+    members["data"] = json.dumps(data, indent=4).encode()
+    with atomic_write(path, "wb") as f, zipfile.ZipFile(f, "w") as z:
+        for name, content in members.items():
+            z.writestr(zipfile.ZipInfo(name), content)
+
+
 def seed_everything(seed: int) -> None:
     """One CPU thread and every generator seeded: a run's bytes follow from its seed."""
     import torch
@@ -137,7 +163,7 @@ def train(spec: DeepSpec) -> list[Path]:
         def _save_due(self) -> None:
             while due and self.num_timesteps >= due[0]:
                 steps = due.pop(0)
-                self.model.save(model_path(out, steps))
+                save_model(self.model, model_path(out, steps))
                 np.savez(vision_path(out, steps), **vision.state_dict())
 
         def _on_training_start(self) -> None:
