@@ -281,3 +281,23 @@ def test_a_task_that_fails_for_good_names_its_trial_and_a_rerun_resumes(
     results = run(run_trial, trial_specs(inputs, out), None)
     assert results == reference[1]
     assert hashes(out) == reference[0]
+
+
+def test_the_train_stage_writes_the_same_bytes_with_any_number_of_workers(inputs, tmp_path):
+    # How many processes run the trials is not part of the run: not of its logs' params
+    # record, nor of its fingerprint.
+    from homing.experiment.train import train
+
+    p = inputs.params
+    runs = {}
+    for workers in (1, 2):
+        t = p.train.model_copy(
+            update={"seeds": SEEDS, "episodes": 2, "max_episode_steps": 15, "workers": workers}
+        )
+        moved = Inputs(
+            p.model_copy(update={"train": t}), inputs.thresholds, inputs.views, inputs.snapshots
+        )
+        train(moved, tmp_path / f"workers_{workers}")
+        runs[workers] = hashes(tmp_path / f"workers_{workers}")
+    assert len([f for f in runs[1] if f.endswith(".mcap")]) == len(SEEDS) * 2
+    assert runs[1] == runs[2]

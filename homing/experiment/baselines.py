@@ -104,7 +104,9 @@ def baselines(inputs: Inputs, yardstick_path: Path, out: Path) -> BaselinesResul
     judge_views = view_poses(inputs.views)
     yardstick = heldout.load(yardstick_path, params.world, judge_views, h)
     variant = params.trained()  # its stored views, termination rule and ψ
-    recorded = inputs.recorded(variant, baselines=b.model_dump(), evaluate=p.model_dump())
+    recorded = inputs.recorded(  # not `workers`: where the runs run is not part of them
+        variant, baselines=b.model_dump(exclude={"workers"}), evaluate=p.model_dump()
+    )
     fields = inputs.run_fields(variant, out, recorded, params.train.log, p.max_episode_steps)
     fields |= dict(settings=b, evaluate=p, heldout=h, judge_views=judge_views)
     if out.exists():

@@ -598,8 +598,10 @@ def train(inputs: Inputs, out: Path) -> TrainResult:
     p = inputs.params.train
     variant = inputs.params.trained()
     budget = Budget(p.seeds, p.episodes, p.max_episode_steps)
+    # Not `workers`: how many processes run the trials is not part of the run (same bytes).
+    record = p.model_dump(exclude={"workers"})
     specs, resumed = prepare_trials(
-        inputs, variant, budget, out, p.log, stage="train", train=p.model_dump()
+        inputs, variant, budget, out, p.log, stage="train", train=record
     )
     per_trial = run_trials(specs, p.workers, f"train[{p.config}]", inputs.params.executor)
 
