@@ -259,7 +259,8 @@ analyze:
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
   animation_frames: 64             # about this many frames in all (~1.7 MB; docs/notebook.md)
   compare: {}                      # other runs on the yardstick: label -> their evaluate metrics JSON
-  compare_baselines: {}            # other runs of the deep baselines: label -> their baselines metrics JSON
+  compare_baselines:               # other runs of the deep baselines: label -> their baselines metrics JSON
+    at ours' budget: data/metrics/baselines_at_our_budget.json   # 3 seeds x 85,221 env steps (README, "Deep-RL baselines")
 
 executor:                          # where trials and evaluations run; no result depends on it
   backend: processes               # processes: `workers` processes here | ray: one Ray task each
