@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
+from tests.conftest import ROOT
 from tests.test_setup import copy_project, dvc
 
 pytestmark = pytest.mark.slow  # a whole dvc repro, about a minute
@@ -76,6 +77,9 @@ def project(tmp_path_factory) -> Path:
     copy_project(root)
     params = yaml.safe_load((root / "params.yaml").read_text())
     (root / "params.yaml").write_text(yaml.safe_dump(merge(params, TINY), sort_keys=False))
+    for listed in params["analyze"]["compare_baselines"].values():  # in git, beside the code
+        (root / listed).parent.mkdir(parents=True, exist_ok=True)
+        (root / listed).write_bytes((ROOT / listed).read_bytes())
     proc = dvc("repro", cwd=root)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return root
@@ -141,6 +145,9 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     )
     # A deep baseline trained at its own budget is not set against ours as if matched.
     assert "`ppo_mlp`" in report and "at unequal budgets" in report
+    # another run's deep baselines (analyze.compare_baselines) beside the stage's
+    assert "| ppo_mlp, at ours' budget (85,221 env steps per run)" in report
+    assert "| ppo_mlp, at ours' budget |" in report  # its sample-efficiency row
     # Reproducible: nothing changed, nothing reruns.
     again = dvc("status", cwd=project)
     assert "up to date" in again.stdout, again.stdout
