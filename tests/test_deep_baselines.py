@@ -137,11 +137,12 @@ def weights(path: Path) -> dict[str, bytes]:
     [
         ("ppo_mlp", deep.PPOConfig(n_steps=64, batch_size=32, n_epochs=2)),
         ("dqn_mlp", deep.DQNConfig(learning_starts=32, target_update_interval=50)),
+        ("ppo_cnn", deep.PPOConfig(n_steps=32, batch_size=16, n_epochs=1)),
     ],
 )
 def test_a_seed_gives_the_same_files_byte_for_byte(small, tmp_path, kind, algo):
     start = behind(view_poses(small.views)[3], 0.10, 40.0)
-    a = spec_for(small, tmp_path / "a", kind, algo, 192, start, 30)
+    a = spec_for(small, tmp_path / "a", kind, algo, 192, start, 30, downsample=1)
     b = replace(a, out=tmp_path / "b")
     other = replace(a, out=tmp_path / "c", seed=a.seed + 1)
     runs = [deep.train(s) for s in (a, b, other)]

@@ -108,12 +108,26 @@ and that acting does not read."""
 
 def save_model(model, path: Path) -> None:
     """``model.save`` keeping only what the seed decides, so the same spec and seed give the
-    same file on any machine: no wall-clock times, none of the reprs (memory addresses) SB3
-    writes beside each pickled object, no ``system_info.txt`` (the machine), and every member
-    dated 1980-01-01 as the tensors' members already are."""
+    same file on any machine: no wall-clock times, no generator state drawn from entropy, none
+    of the reprs (memory addresses) SB3 writes beside each pickled object, no
+    ``system_info.txt`` (the machine), and every member dated 1980-01-01 as the tensors'
+    members already are."""
+    import copy
     import zipfile
 
-    model.save(path, exclude=list(VOLATILE))
+    # The observation space as built: gymnasium seeds a space's generator from entropy when
+    # something first reads it (acting never samples it) and caches its repr; both were saved.
+    live = model.observation_space
+    space = copy.deepcopy(live)
+    space._np_random = None
+    for cached in ("low_repr", "high_repr"):
+        if hasattr(space, cached):
+            setattr(space, cached, None)
+    model.observation_space = space
+    try:
+        model.save(path, exclude=list(VOLATILE))
+    finally:
+        model.observation_space = live
     with zipfile.ZipFile(path) as z:
         members = {n: z.read(n) for n in z.namelist() if n != "system_info.txt"}
     data = json.loads(members["data"])
