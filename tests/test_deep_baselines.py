@@ -4,6 +4,7 @@ gives the same bytes, and a saved model drives the real env through reset / act.
 from __future__ import annotations
 
 import math
+import tempfile
 from dataclasses import replace
 from pathlib import Path
 
@@ -140,7 +141,10 @@ def weights(path: Path) -> dict[str, bytes]:
         ("ppo_cnn", deep.PPOConfig(n_steps=32, batch_size=16, n_epochs=1)),
     ],
 )
-def test_a_seed_gives_the_same_files_byte_for_byte(small, tmp_path, kind, algo):
+def test_a_seed_gives_the_same_files_byte_for_byte(small, tmp_path, kind, algo, monkeypatch):
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
     start = behind(view_poses(small.views)[3], 0.10, 40.0)
     a = spec_for(small, tmp_path / "a", kind, algo, 192, start, 30, downsample=1)
     b = replace(a, out=tmp_path / "b")
@@ -153,6 +157,8 @@ def test_a_seed_gives_the_same_files_byte_for_byte(small, tmp_path, kind, algo):
     assert sorted(p.name for p in a.out.iterdir()) == sorted(p.name for p in b.out.iterdir())
     for path in a.out.iterdir():
         assert path.read_bytes() == (b.out / path.name).read_bytes(), path.name
+    # nothing left in the temporary directory (SB3's default logger makes a folder per learn)
+    assert not list(scratch.glob("SB3-*"))
 
 
 @pytest.mark.slow

@@ -163,12 +163,16 @@ def train(spec: DeepSpec) -> list[Path]:
     """Train ``spec.kind`` for ``spec.budget`` env steps into ``spec.out``; returns the saved
     models' paths, in step order (the last is the final model)."""
     from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.logger import Logger
 
     seed_everything(spec.seed)
     out = Path(spec.out)
     out.mkdir(parents=True, exist_ok=True)
     env, vision = make_training_env(spec)
     model = _model(spec, env)
+    # SB3's default logger makes a folder under the temporary directory on every learn, even
+    # when it writes nothing; one without outputs makes none (no logger state is saved)
+    model.set_logger(Logger(folder=None, output_formats=[]))
     due = save_steps(spec.budget, spec.saves)
 
     class SaveAt(BaseCallback):
