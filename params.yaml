@@ -100,7 +100,9 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   epsilon_schedule: exponential    # ours
   schedule_clock: episodes         # section V-B: schedules run "through episodes"; 'arrivals' (ours,
                                    #   screened, not adopted) counts episodes that reached home
-  traces: accumulating             # eq. 13
+  traces: dutch                    # ours: true online Sarsa(lambda) (van Seijen et al. 2016); eq. 13's
+                                   #   accumulating traces are the paper's (docs/notebook.md, 2026-12-16:
+                                   #   true online Sarsa at paper scale)
   update: textbook                 # ours: every theta(a) by its own trace (Fig. 3: only theta(a_t))
   theta_init: 1.0                  # Fig. 3: every weight, the bias too, starts at 1 (unless pessimistic_init)
   centring: true                   # ours: running mean subtracted, bias feature added
@@ -206,7 +208,8 @@ study:                             # ours against its variants, ranked (homing/e
     zero_init: {agent: {pessimistic_init: true}}               # weights and bias start at 0
     paper_reward: {reward: {potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0}}
     temperature_1: {agent: {temperature: 1.0}}
-    paper_update: {agent: {update: paper}}
+    paper_update: {agent: {update: paper, traces: accumulating}}   # Fig. 3's update has no true online form
+    accumulating_traces: {agent: {traces: accumulating}}       # eq. 13's traces
     gamma_1: {agent: {gamma: 1.0}}
     paper_termination: {termination: {rule: min_channel_view}}
     no_stall_cost: {reward: {stall_cost: 0.0}}
@@ -258,7 +261,9 @@ analyze:
   smooth: 10                       # moving mean over this many episodes in Fig. 5
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
   animation_frames: 64             # about this many frames in all (~1.7 MB; docs/notebook.md)
-  compare: {}                      # other runs on the yardstick: label -> their evaluate metrics JSON
+  compare:                         # other runs on the yardstick: label -> their evaluate metrics JSON
+    paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
+    ours with eq. 13's accumulating traces: data/metrics/accumulating_yardstick.json
   compare_baselines:               # other runs of the deep baselines: label -> their baselines metrics JSON
     at ours' budget: data/metrics/baselines_at_our_budget.json   # 3 seeds x 85,221 env steps (README, "Deep-RL baselines")
 
