@@ -265,7 +265,7 @@ analyze:
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours with eq. 13's accumulating traces: data/metrics/accumulating_yardstick.json
   compare_baselines:               # other runs of the deep baselines: label -> their baselines metrics JSON
-    at ours' budget: data/metrics/baselines_at_our_budget.json   # 3 seeds x 85,221 env steps (README, "Deep-RL baselines")
+    long run: data/metrics/baselines_85k.json   # 3 seeds x 85,221 env steps (README, "Deep-RL baselines")
 
 executor:                          # where trials and evaluations run; no result depends on it
   backend: processes               # processes: `workers` processes here | ray: one Ray task each

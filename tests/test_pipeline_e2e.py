@@ -146,8 +146,8 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     # A deep baseline trained at its own budget is not set against ours as if matched.
     assert "`ppo_mlp`" in report and "at unequal budgets" in report
     # another run's deep baselines (analyze.compare_baselines) beside the stage's
-    assert "| ppo_mlp, at ours' budget (85,221 env steps per run)" in report
-    assert "| ppo_mlp, at ours' budget |" in report  # its sample-efficiency row
+    assert "| ppo_mlp, long run (85,221 env steps per run)" in report
+    assert "| ppo_mlp, long run |" in report  # its sample-efficiency row
     # Reproducible: nothing changed, nothing reruns.
     again = dvc("status", cwd=project)
     assert "up to date" in again.stdout, again.stdout

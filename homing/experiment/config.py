@@ -419,7 +419,7 @@ class AnalyzeParams(Strict):
     compare_baselines: dict[str, str]
     """Other runs of the deep baselines, beside the stage's in the report's baselines and
     sample-efficiency tables: label → the metrics JSON that ``pipeline/baselines.py`` wrote for
-    that run (README, "Deep-RL baselines": one at ours' budget). Only its deep kinds are read."""
+    that run (README, "Deep-RL baselines": one trained longer). Only its deep kinds are read."""
 
 
 def _merge(base: dict, over: dict) -> dict:
