@@ -260,7 +260,7 @@ baselines:                         # ours: policies that do not learn, on the ya
 analyze:
   smooth: 10                       # moving mean over this many episodes in Fig. 5
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
-  animation_frames: 64             # about this many frames in all (~1.7 MB; docs/notebook.md)
+  animation_frames: 64             # about this many frames in all (2.6 MB for the committed run; docs/notebook.md)
   compare:                         # other runs on the yardstick: label -> their evaluate metrics JSON
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours with eq. 13's accumulating traces: data/metrics/accumulating_yardstick.json

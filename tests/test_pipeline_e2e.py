@@ -77,9 +77,10 @@ def project(tmp_path_factory) -> Path:
     copy_project(root)
     params = yaml.safe_load((root / "params.yaml").read_text())
     (root / "params.yaml").write_text(yaml.safe_dump(merge(params, TINY), sort_keys=False))
-    for listed in params["analyze"]["compare_baselines"].values():  # in git, beside the code
-        (root / listed).parent.mkdir(parents=True, exist_ok=True)
-        (root / listed).write_bytes((ROOT / listed).read_bytes())
+    for section in ("compare", "compare_baselines"):  # other runs' metrics, in git beside the code
+        for listed in params["analyze"][section].values():
+            (root / listed).parent.mkdir(parents=True, exist_ok=True)
+            (root / listed).write_bytes((ROOT / listed).read_bytes())
     proc = dvc("repro", cwd=root)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return root
