@@ -176,7 +176,8 @@ evaluate:                          # ours: the paper reports no evaluation proto
   abduct_after: 20                 # steps from the training start before the displacement
   max_episode_steps: 300           # about 5x the shortest path from the training start
   policies: [greedy, final]
-  catchment_trials: 4              # the first 4 trials' greedy policy runs the catchment grid (null: all)
+  catchment_trials: null           # every trial's greedy policy runs the catchment grid (k: the first k;
+                                   #   docs/notebook.md, 2026-12-16: the catchment on all eight trials)
   distance_edges: [0.3, 0.5, 0.7, 0.9]   # success against the start's distance to home, split here (m)
   confidence: 0.95                 # every interval over trials (BCa bootstrap, homing/experiment/stats.py)
   resamples: 10000

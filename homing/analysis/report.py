@@ -238,7 +238,7 @@ def _yardstick_targets(
         f"| … no false termination | {gh.get('false_terminations', '–')} | "
         f"{_yes(gh.get('false_terminations', 1) == 0)} |",
         f"| catchment: greedy gets home from at least {_pct(t['catchment'])} of the grid's poses{bar} | "
-        f"{_ci(share) if catch else 'not run'} | {_short(share['mean'] if share else None, t['catchment'])} |",
+        f"{_catchment_cell(catch, n)} | {_short(share['mean'] if share else None, t['catchment'])} |",
         f"| every trial stable (its last {stab['window']} training episodes from the training start) | {stab['stable_trials']}/{n} | "
         f"{_yes(stab['stable_trials'] == n)} |",
     ]
@@ -264,7 +264,7 @@ def _comparison(train: dict, evaluate: dict, compare: dict[str, dict | None]) ->
         lines.append(
             f"| {label} | {e['run']['trials']} × {e['run']['episodes']} | "
             f"{_ci(g.get('heldout', {}).get('success'))} | {_ci(g.get('heldout', {}).get('spl'), False)} | "
-            f"{_ci(f.get('heldout', {}).get('success'))} | {_ci(c['share']) if c else 'not run'} | "
+            f"{_ci(f.get('heldout', {}).get('success'))} | {_catchment_cell(c, e['run']['trials'])} | "
             f"{g.get('false_terminations', '–')} | {st['stable_trials']}/{st['n_trials']} |"
         )
     if not any("paper" in label for label in compare):
@@ -276,6 +276,14 @@ def _comparison(train: dict, evaluate: dict, compare: dict[str, dict | None]) ->
             "listed in `analyze.compare`, it appears in this table.",
         ]
     return lines + [""]
+
+
+def _catchment_cell(c: dict | None, n_trials: int) -> str:
+    """A run's catchment share, naming its trials when the grid ran on only some of them."""
+    if not c:
+        return "not run"
+    some = "" if len(c["trials"]) == n_trials else f" (trials {', '.join(map(str, c['trials']))})"
+    return _ci(c["share"]) + some
 
 
 def _bounds(e: dict) -> tuple[float, float]:
