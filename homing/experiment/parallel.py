@@ -48,6 +48,15 @@ class JobFailed(HomingError):
 
 
 _PIPE = None
+_IN_JOB = False
+
+
+def _on_sigterm(*_: Any) -> None:
+    if _IN_JOB:  # SystemExit closes the job's open logs on its way out (_call then exits)
+        sys.exit(143)
+    # Idle: nothing is open. Leave at once, before the pool closes its call queue, which an
+    # idle worker would read as EOFError and print as a traceback under the stage's one line.
+    os._exit(143)
 
 
 def _init(pipe) -> None:
@@ -57,8 +66,8 @@ def _init(pipe) -> None:
         os.environ.setdefault(key, value)
     import signal
 
-    # SIGTERM (from dvc or a scheduler) becomes SystemExit, so open logs are closed cleanly.
-    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    # SIGTERM (from dvc, a scheduler, or this stage stopping its pool at a failed job).
+    signal.signal(signal.SIGTERM, _on_sigterm)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the stage stops its workers itself
     if sys.platform.startswith("linux"):  # and a worker must not outlive its stage
         import ctypes
@@ -67,11 +76,15 @@ def _init(pipe) -> None:
 
 
 def _call(fn: Callable[[Any, Progress], Any], spec: Any, index: int) -> Any:
-    _PIPE.send(("job", index, os.getpid(), 0))  # which process runs which job, should it die
+    global _IN_JOB
+    _IN_JOB = True
     try:
+        _PIPE.send(("job", index, os.getpid(), 0))  # which process runs which job, should it die
         return fn(spec, lambda *msg: _PIPE.send(msg))
     except SystemExit as stop:  # SIGTERM: the job's logs are closed by now; leave the pool
         os._exit(stop.code if isinstance(stop.code, int) else 1)
+    finally:
+        _IN_JOB = False
 
 
 def job_name(spec: Any, index: int) -> str:
@@ -157,8 +170,11 @@ def _run_processes(
         if failed is not None:  # stop the other jobs now (SIGTERM: they close their logs)
             for other in pending:
                 other.cancel()
-            for p in mp.active_children():
+            children = mp.active_children()
+            for p in children:
                 p.terminate()
+            for p in children:  # gone before the pool's shutdown closes the queues they read
+                p.join(timeout=30)
     drain()
     if failed is None:
         return [f.result() for f in futures]
