@@ -98,8 +98,10 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   epsilon_min: 0.05                # ours
   epsilon_decay_fraction: 0.18     # ours: epsilon reaches epsilon_min after 90 of 500 episodes
   epsilon_schedule: exponential    # ours
-  schedule_clock: episodes         # section V-B: schedules run "through episodes"; 'arrivals' (ours,
-                                   #   screened, not adopted) counts episodes that reached home
+  schedule_clock: arrivals         # ours: eps and alpha fall with the episodes that reached home (the
+                                   #   paper's 'episodes': "through episodes", section V-B); over 16 seeds
+                                   #   no trial is left unlearned (docs/notebook.md, 2026-12-16: the
+                                   #   arrivals clock on sixteen seeds)
   traces: dutch                    # ours: true online Sarsa(lambda) (van Seijen et al. 2016); eq. 13's
                                    #   accumulating traces are the paper's (docs/notebook.md, 2026-12-16:
                                    #   true online Sarsa at paper scale)
@@ -141,7 +143,8 @@ starts:                            # where a training episode begins (section V:
 
 paper:                             # the paper exactly as written (overrides of the four above)
   agent: {gamma: 1.0, lambda: 0.8, alpha0: 0.0001, temperature: 1.0, traces: accumulating,
-          update: paper, theta_init: 1.0, centring: false, pessimistic_init: false}
+          update: paper, theta_init: 1.0, centring: false, pessimistic_init: false,
+          schedule_clock: episodes}
   reward: {shaping: true, potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0,
            stall_cost: 0.0}
   termination: {rule: min_channel_view, psi_prime_from_psi: 1.1764706,  # psi'/psi = 2/1.7 as in section V-A
@@ -215,6 +218,7 @@ study:                             # ours against its variants, ranked (homing/e
     paper_termination: {termination: {rule: min_channel_view}}
     no_stall_cost: {reward: {stall_cost: 0.0}}
     fixed_start: {starts: {rule: fixed}}                       # section V: every episode from the training start
+    episodes_clock: {agent: {schedule_clock: episodes}}        # section V-B: schedules by the episode number
   sweeps:                          # the paper's future work (section VII): a variant per value
     lambda: {key: agent.lambda, values: [0.0, 0.5, 0.8, 0.95]}   # lambda_0 ... (ours: 0.9)
     m: {key: termination.views, values: {"3": [1, 3, 5], "5": [1, 2, 3, 4, 5]}}  # views within
