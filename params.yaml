@@ -90,13 +90,13 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   gamma: 0.98                      # ours (paper: 1, section V-A)
   lambda: 0.9                      # ours (paper: 0.8, section V-A)
   alpha0: 0.003                    # eq. 14; value ours (the paper: "a low learning rate")
-  n0: 0.06                         # eq. 14; value ours: alpha halves by episode ~30 of 500
+  n0: 0.06                         # eq. 14; value ours: alpha halves after ~30 arrivals of 500
   alpha_schedule: boyan            # eq. 14
   policy: eps_gibbs                # eq. 15-17, normalised sum
   temperature: 0.1                 # ours (eq. 15 has tau = 1): Q differences are ~0.1-1
   epsilon0: 0.5                    # section V-B: "almost 50%"
   epsilon_min: 0.05                # ours
-  epsilon_decay_fraction: 0.18     # ours: epsilon reaches epsilon_min after 90 of 500 episodes
+  epsilon_decay_fraction: 0.18     # ours: epsilon reaches epsilon_min after 90 arrivals (of 500)
   epsilon_schedule: exponential    # ours
   schedule_clock: arrivals         # ours: eps and alpha fall with the episodes that reached home (the
                                    #   paper's 'episodes': "through episodes", section V-B); over 16 seeds
@@ -268,7 +268,10 @@ analyze:
   animation_frames: 64             # about this many frames in all (2.6 MB for the committed run; docs/notebook.md)
   compare:                         # other runs on the yardstick: label -> their evaluate metrics JSON
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
-    ours with eq. 13's accumulating traces: data/metrics/accumulating_yardstick.json
+    ours, seeds 8-15: data/metrics/seeds8_15_yardstick.json
+    ours on the episodes clock (section V-B), seeds 0-7: data/metrics/episodes_clock_yardstick.json
+    ours on the episodes clock, seeds 8-15: data/metrics/episodes_clock_seeds8_15_yardstick.json
+    ours with eq. 13's accumulating traces, on the episodes clock: data/metrics/accumulating_yardstick.json
   compare_baselines:               # other runs of the deep baselines: label -> their baselines metrics JSON
     long run: data/metrics/baselines_85k.json   # 3 seeds x 85,221 env steps (README, "Deep-RL baselines")
 

@@ -34,9 +34,11 @@ METRIC_FILES = ("train.json", "evaluate.json", "study.json", "baselines.json")
 
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
 SOURCE = re.compile(r"`(?P<file>[a-z]+\.json): (?P<key>[^`]+)`")
-# One number per value cell: thousands commas allowed, then a unit: % (a fraction shown in
-# per cent) or × (a ratio).
-VALUE = re.compile(r"(?P<int>\d{1,3}(?:,\d{3})+|\d+)(?P<frac>\.\d+)?\s*(?P<unit>%|×)?")
+# One number per value cell: a minus sign and thousands commas allowed, then a unit: % (a
+# fraction shown in per cent) or × (a ratio).
+VALUE = re.compile(
+    r"(?P<sign>[−-])?(?P<int>\d{1,3}(?:,\d{3})+|\d+)(?P<frac>\.\d+)?\s*(?P<unit>%|×)?"
+)
 
 
 def table_rows(lines: list[str]) -> list[list[str]]:
@@ -98,7 +100,7 @@ def mismatches(rows: list[list[str]], metrics: dict[str, dict]) -> list[str]:
             found.append(f"{what!r}: {source} is {metric!r}, not a number")
             continue
         frac = shown["frac"] or ""
-        number = float(shown["int"].replace(",", "") + frac)
+        number = float(shown["int"].replace(",", "") + frac) * (-1 if shown["sign"] else 1)
         expected = metric * 100 if shown["unit"] == "%" else metric
         # Equal to the printed precision: within half a unit of the last printed digit.
         half_unit = 0.5 * 10.0 ** -max(len(frac) - 1, 0)
@@ -128,9 +130,13 @@ def test_a_changed_metric_fails_the_results_check():
 
 
 def test_the_results_check_reads_units_and_precision():
-    metrics = {"train.json": {"a": {"b": 0.5922}, "c.d": 2.0684, "n": 590861}, "evaluate.json": {}}
+    metrics = {
+        "train.json": {"a": {"b": 0.5922}, "c.d": 2.0684, "n": 590861, "gap": -0.0075},
+        "evaluate.json": {},
+    }
     ok = [
         ["rate", "59 %", "`train.json: a.b`"],
+        ["gap", "−1 %", "`train.json: gap`"],
         ["ratio", "2.07×", "`train.json: c.d`"],
         ["count", "590,861", "`train.json: n`"],
     ]
@@ -141,9 +147,10 @@ def test_the_results_check_reads_units_and_precision():
         ["two numbers", "1 of 8", "`train.json: n`"],
         ["missing", "3", "`train.json: a.x`"],
         ["a number: 50", "590,861", "`train.json: n`"],
+        ["gap", "1 %", "`train.json: gap`"],  # the sign is read
     ]
     found = mismatches(bad, metrics)
-    assert len(found) == 4, found
+    assert len(found) == 5, found
     assert not any("'ratio'" in line for line in found)
 
 
