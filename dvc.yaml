@@ -219,7 +219,7 @@ stages:
   analyze:
     cmd: >-
       python pipeline/analyze.py --params params.yaml --data data --figures data/figures
-      --report data/report.md
+      --report data/report.md --pooled data/metrics/pooled.json
     deps:
       - pipeline/analyze.py
       - homing/actions.py
@@ -252,6 +252,9 @@ stages:
       - data/figures:
           cache: false             # small PNGs in git, so the report reads on a fresh clone
       - data/report.md:
+          cache: false
+    metrics:
+      - data/metrics/pooled.json:
           cache: false
 
 plots:

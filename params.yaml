@@ -96,7 +96,9 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   temperature: 0.1                 # ours (eq. 15 has tau = 1): Q differences are ~0.1-1
   epsilon0: 0.5                    # section V-B: "almost 50%"
   epsilon_min: 0.05                # ours
-  epsilon_decay_fraction: 0.18     # ours: epsilon reaches epsilon_min after 90 arrivals (of 500)
+  epsilon_decay_fraction: 0.09     # ours: epsilon reaches epsilon_min after 45 arrivals (of 500; 90
+                                   #   and 25 measured too: docs/notebook.md, 2026-12-16: the ε decay
+                                   #   on sixteen seeds)
   epsilon_schedule: exponential    # ours
   schedule_clock: arrivals         # ours: eps and alpha fall with the episodes that reached home (the
                                    #   paper's 'episodes': "through episodes", section V-B); over 16 seeds
@@ -195,7 +197,8 @@ study:                             # ours against its variants, ranked (homing/e
     reduced:                       # fits dvc repro's budget (docs/notebook.md, 2026-12-16: the study)
       variants: [ours, paper, no_centring, gamma_1, lambda_0.8, m_3]
       seeds: [100, 101, 102, 103, 104]
-      episodes: 40                 # schedules as in train, in absolute episodes (epsilon 0.18 at 40)
+      episodes: 40                 # schedules as in train, sized for 500 episodes: a short run ends
+                                   #   before epsilon reaches its floor
       window: 10                   # learning measures over the last 10 episodes from the start
       heldout_starts: 8            # greedy policy from 8 held-out starts (2 per heading sector)
     full:                          # section V's scale for every variant
@@ -269,9 +272,20 @@ analyze:
   compare:                         # other runs on the yardstick: label -> their evaluate metrics JSON
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15: data/metrics/seeds8_15_yardstick.json
-    ours on the episodes clock (section V-B), seeds 0-7: data/metrics/episodes_clock_yardstick.json
+    ours with ε at its floor after 90 arrivals, seeds 0-7: data/metrics/epsilon_90_arrivals_yardstick.json
+    ours with ε at its floor after 90 arrivals, seeds 8-15: data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json
+    ours with ε at its floor after 25 arrivals, seeds 0-7: data/metrics/epsilon_25_arrivals_yardstick.json
+    ours with ε at its floor after 25 arrivals, seeds 8-15: data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json
+    ours on the episodes clock (section V-B; ε at its floor after 90 episodes), seeds 0-7: data/metrics/episodes_clock_yardstick.json
     ours on the episodes clock, seeds 8-15: data/metrics/episodes_clock_seeds8_15_yardstick.json
     ours with eq. 13's accumulating traces, on the episodes clock: data/metrics/accumulating_yardstick.json
+  pooled:                          # one configuration's seed sets pooled (data/metrics/pooled.json):
+                                   #   label -> its runs' evaluate metrics; each label is set against the
+                                   #   first one by seed, so each lists the same seed sets in one order
+    ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
+    ε at its floor after 90 arrivals, seeds 0-15: [data/metrics/epsilon_90_arrivals_yardstick.json, data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json]
+    ε at its floor after 25 arrivals, seeds 0-15: [data/metrics/epsilon_25_arrivals_yardstick.json, data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json]
+    the episodes clock (ε after 90 episodes), seeds 0-15: [data/metrics/episodes_clock_yardstick.json, data/metrics/episodes_clock_seeds8_15_yardstick.json]
   compare_baselines:               # other runs of the deep baselines: label -> their baselines metrics JSON
     long run: data/metrics/baselines_85k.json   # 3 seeds x 85,221 env steps (README, "Deep-RL baselines")
 

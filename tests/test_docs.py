@@ -27,7 +27,7 @@ README = ROOT / "README.md"
 DOCS = ROOT / "docs"
 NOTEBOOK = DOCS / "notebook.md"
 METRICS = ROOT / "data" / "metrics"
-METRIC_FILES = ("train.json", "evaluate.json", "study.json", "baselines.json")
+METRIC_FILES = ("train.json", "evaluate.json", "study.json", "baselines.json", "pooled.json")
 
 
 # ---- the results block ---------------------------------------------------------------------

@@ -77,10 +77,15 @@ def project(tmp_path_factory) -> Path:
     copy_project(root)
     params = yaml.safe_load((root / "params.yaml").read_text())
     (root / "params.yaml").write_text(yaml.safe_dump(merge(params, TINY), sort_keys=False))
-    for section in ("compare", "compare_baselines"):  # other runs' metrics, in git beside the code
-        for listed in params["analyze"][section].values():
-            (root / listed).parent.mkdir(parents=True, exist_ok=True)
-            (root / listed).write_bytes((ROOT / listed).read_bytes())
+    listed = [
+        *params["analyze"]["compare"].values(),
+        *params["analyze"]["compare_baselines"].values(),
+        *(name for names in params["analyze"]["pooled"].values() for name in names),
+    ]
+    for name in listed:  # other runs' metrics, in git beside the code
+        if name != "data/metrics/evaluate.json":  # the evaluate stage's own
+            (root / name).parent.mkdir(parents=True, exist_ok=True)
+            (root / name).write_bytes((ROOT / name).read_bytes())
     proc = dvc("repro", cwd=root)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return root
@@ -149,6 +154,10 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     # another run's deep baselines (analyze.compare_baselines) beside the stage's
     assert "| ppo_mlp, long run (85,221 env steps per run)" in report
     assert "| ppo_mlp, long run |" in report  # its sample-efficiency row
+    # the stage's two trials pooled with another run's eight (analyze.pooled)
+    pooled = json.loads((d / "metrics/pooled.json").read_text())
+    first = next(iter(pooled.values()))
+    assert (first["runs"], first["trials"]) == (2, 2 + 8) and "## Seed sets pooled" in report
     # Reproducible: nothing changed, nothing reruns.
     again = dvc("status", cwd=project)
     assert "up to date" in again.stdout, again.stdout

@@ -82,11 +82,12 @@ def render(
     compare: dict[str, dict | None] | None = None,
     baselines: dict | None = None,
     study: dict | None = None,
+    pooled: dict[str, dict] | None = None,
 ) -> str:
     """The report as Markdown (figures are linked relative to data/). ``compare``: other runs'
     yardstick metrics by label (None: listed in analyze.compare, but missing); ``baselines``:
     data/metrics/baselines.json (None: not measured); ``study``: data/metrics/study.json (None:
-    not run)."""
+    not run); ``pooled``: configurations with their seed sets pooled (homing/experiment/pooled.py)."""
     n = train["n_trials"]
     sp = train["shortest_path_steps"]
     g, f = evaluate.get("greedy", {}), evaluate.get("final", {})
@@ -159,6 +160,7 @@ def render(
         "",
     ]
     lines += _comparison(train, evaluate, compare or {})
+    lines += _pooled(pooled or {})
     lines += _baselines(evaluate, baselines, train, study)
     lines += [
         "## Thresholds (stage `calibrate`)",
@@ -276,6 +278,48 @@ def _comparison(train: dict, evaluate: dict, compare: dict[str, dict | None]) ->
             "listed in `analyze.compare`, it appears in this table.",
         ]
     return lines + [""]
+
+
+def _pooled(pooled: dict[str, dict]) -> list[str]:
+    """Configurations with their seed sets pooled, each set against the first, trial by trial."""
+    if not pooled:
+        return []
+    reference = next(iter(pooled))
+    lines = [
+        "## Seed sets pooled",
+        "",
+        "Each configuration's runs on several seed sets, measured on the same yardstick, as one "
+        "sample of trials (`analyze.pooled`). Δ: the difference to the first row, "
+        f"`{reference}`, paired by seed (trial by trial); an interval that excludes 0 is a "
+        "resolved difference.",
+        "",
+        "| configuration | runs | trials | greedy: success from the held-out starts | greedy: SPL | "
+        "catchment | training start reached (greedy) | stable trials | Δ success | Δ SPL | "
+        "Δ catchment |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for label, e in pooled.items():
+        d = e.get("difference")
+        if d:
+            against = f"{_points(d['success'])} | {_signed(d['spl'])} | {_points(d['catchment'])}"
+        else:
+            against = ("the reference" if label == reference else "not paired") + " | | "
+        lines.append(
+            f"| {label} | {e['runs']} | {e['trials']} | {_ci(e['success'])} | "
+            f"{_ci(e['spl'], False)} | {_ci(e['catchment'])} | "
+            f"{e['training_start_successes']}/{e['trials']} | {e['stable_trials']}/{e['trials']} | "
+            f"{against} |"
+        )
+    return lines + [""]
+
+
+def _signed(e: dict | None) -> str:
+    """A difference of two means that are not shares: '+0.07 [+0.00, +0.14]'."""
+    if not e or e.get("mean") is None:
+        return "–"
+    lo, hi = e.get("ci_low"), e.get("ci_high")
+    band = f" [{lo:+.2f}, {hi:+.2f}]" if lo is not None else ""
+    return f"{e['mean']:+.2f}{band}"
 
 
 def _catchment_cell(c: dict | None, n_trials: int) -> str:

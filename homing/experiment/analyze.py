@@ -4,6 +4,7 @@ the learning animation and data/report.md, from the logs and metrics the other s
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,7 @@ from homing.experiment.build import calibrated_for, load_thresholds
 from homing.experiment.calibrate import check_calibrated
 from homing.experiment.catchment import descent_catchment
 from homing.experiment.config import Params
+from homing.experiment.pooled import pooled
 from homing.experiment.stats import interval
 from homing.experiment.summary import TrainMetrics, from_training_start
 from homing.experiment.train import (
@@ -65,6 +67,51 @@ class StudyMetrics(_Open):
     reference: str
     shortest_path_steps: int
     rankings: dict[str, dict]
+
+
+class _HeldoutTrials(_Open):
+    per_trial_success: list[float]
+    per_trial_spl: list[float]
+
+
+class _TrainingStartTrials(_Open):
+    per_trial_success: list[float]
+
+
+class _GreedyTrials(_Open):
+    heldout: _HeldoutTrials
+    training_start: _TrainingStartTrials
+
+
+class _Run(_Open):
+    trials: int
+
+
+class PooledRunMetrics(_Open):
+    """What analyze reads of a run's evaluate metrics to pool it (analyze.pooled)."""
+
+    run: _Run
+    greedy: _GreedyTrials
+    stability: dict
+    catchment: dict | None = None
+
+
+def pooled_runs(params: Params) -> dict[str, dict]:
+    """Every configuration of ``analyze.pooled``, its runs pooled (homing/experiment/pooled.py)."""
+    runs = {}
+    for label, names in params.analyze.pooled.items():
+        files = []
+        for name in names:
+            if not Path(name).is_file():
+                raise HomingError(
+                    f"{name}: listed in analyze.pooled under {label!r}, but there is no such "
+                    'file; write it with pipeline/evaluate.py (README, "Measuring another run") '
+                    "or take it out of params.yaml"
+                )
+            files.append(read_json(Path(name), "evaluate", PooledRunMetrics))
+        runs[label] = files
+    p = params.evaluate
+    return pooled(runs, p.confidence, p.resamples, p.seed)
 
 
 class DeepRunMetrics(_Open):
@@ -131,8 +178,17 @@ def _route(logs: Path, trial: int, episode: int) -> tuple[str, np.ndarray, bool]
     return f"episode {episode + 1}", poses, bool(ep.terminated[-1])
 
 
-def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
-    """Figures into ``out`` from the stages' outputs under ``data``; returns the report."""
+@dataclass(frozen=True)
+class Analysis:
+    report: str
+    """data/report.md's Markdown."""
+    pooled: dict[str, dict]
+    """``analyze.pooled``'s configurations, seed sets pooled (data/metrics/pooled.json)."""
+
+
+def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> Analysis:
+    """Figures into ``out`` from the stages' outputs under ``data``; the report and the pooled
+    seed sets."""
     train, variant = params.train, params.trained()
     train_metrics = read_train_metrics(data / "metrics/train.json", params)
     evaluate_metrics = read_json(data / "metrics/evaluate.json", "evaluate", EvaluateMetrics)
@@ -196,6 +252,7 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
         label: read_json(Path(path), "evaluate", EvaluateMetrics) if Path(path).is_file() else None
         for label, path in params.analyze.compare.items()
     }
+    pooled_seed_sets = pooled_runs(params)
 
     sigma = np.array([[r["sigma_mean"] for r in rows] for rows in per_trial.values()]).mean(axis=0)
     k = min(9, len(sigma) - 1)
@@ -220,6 +277,15 @@ def analyze(params: Params, params_sha256: str, data: Path, out: Path) -> str:
     if baselines and (baselines.get("deep") or {}).get("kinds"):
         curves = sample_efficiency.curves(train_metrics, evaluate_metrics, baselines, study)
         sample_efficiency.figure(curves, out / "sample_efficiency.png")
-    return render(
-        train_metrics, evaluate_metrics, used, sigma_change, meta, compare, baselines, study
+    report = render(
+        train_metrics,
+        evaluate_metrics,
+        used,
+        sigma_change,
+        meta,
+        compare,
+        baselines,
+        study,
+        pooled_seed_sets,
     )
+    return Analysis(report, pooled_seed_sets)

@@ -416,6 +416,11 @@ class AnalyzeParams(Strict):
     """Other runs measured on the yardstick, shown beside the train stage's in the report:
     label → the metrics JSON that ``pipeline/evaluate.py`` wrote for that run (README,
     "Measuring another run"). A listed file that is missing is named as such in the report."""
+    pooled: dict[str, Annotated[list[str], Field(min_length=1)]]
+    """One configuration's seed sets measured apart, pooled into one interval over all their
+    trials (homing/experiment/pooled.py): label → its runs' evaluate metrics JSONs (the
+    evaluate stage's own may be one). Every other label is set against the first one, trial by
+    trial, so every label lists the same seed sets in the same order."""
     compare_baselines: dict[str, str]
     """Other runs of the deep baselines, beside the stage's in the report's baselines and
     sample-efficiency tables: label → the metrics JSON that ``pipeline/baselines.py`` wrote for

@@ -256,6 +256,7 @@ analyze:
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
   animation_frames: 64             # about this many frames in all (~1.7 MB; docs/notebook.md)
   compare: {}                      # other runs on the yardstick: label -> their evaluate metrics JSON
+  pooled: {}                       # one configuration's seed sets pooled: label -> evaluate metrics JSONs
   compare_baselines: {}            # other runs of the deep baselines: label -> their baselines metrics JSON
 
 executor:                          # where trials and evaluations run; no result depends on it
