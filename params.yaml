@@ -269,14 +269,14 @@ analyze:
   smooth: 10                       # moving mean over this many episodes in Fig. 5
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
   animation_frames: 64             # about this many frames in all (2.6 MB for the committed run; docs/notebook.md)
-  compare:                         # other runs on the yardstick: label -> their evaluate metrics JSON
+  compare:                         # other runs on the yardstick: label (<= 64 characters) -> their evaluate metrics JSON
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15: data/metrics/seeds8_15_yardstick.json
     ours with ε at its floor after 90 arrivals, seeds 0-7: data/metrics/epsilon_90_arrivals_yardstick.json
     ours with ε at its floor after 90 arrivals, seeds 8-15: data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json
     ours with ε at its floor after 25 arrivals, seeds 0-7: data/metrics/epsilon_25_arrivals_yardstick.json
     ours with ε at its floor after 25 arrivals, seeds 8-15: data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json
-    ours on the episodes clock (section V-B; ε at its floor after 90 episodes), seeds 0-7: data/metrics/episodes_clock_yardstick.json
+    ours on the episodes clock (section V-B), seeds 0-7: data/metrics/episodes_clock_yardstick.json  # ε: 90 episodes
     ours on the episodes clock, seeds 8-15: data/metrics/episodes_clock_seeds8_15_yardstick.json
     ours with eq. 13's accumulating traces, on the episodes clock: data/metrics/accumulating_yardstick.json
   pooled:                          # one configuration's seed sets pooled (data/metrics/pooled.json):

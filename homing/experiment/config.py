@@ -426,6 +426,23 @@ class AnalyzeParams(Strict):
     sample-efficiency tables: label → the metrics JSON that ``pipeline/baselines.py`` wrote for
     that run (README, "Deep-RL baselines": one trained longer). Only its deep kinds are read."""
 
+    @field_validator("compare", "pooled", "compare_baselines")
+    @classmethod
+    def _short_labels(cls, runs: dict) -> dict:
+        # DVC copies params into dvc.lock and wraps its lines at 80 columns: a longer label,
+        # a YAML key, is split over two lines there, and dvc.lock no longer parses.
+        long = next((label for label in runs if len(label) > LABEL_MAX), None)
+        if long is not None:
+            raise ValueError(
+                f"label {long!r} has {len(long)} characters; at most {LABEL_MAX} (longer, DVC "
+                "writes a dvc.lock it cannot read back): say the rest in a comment"
+            )
+        return runs
+
+
+LABEL_MAX = 64
+"""Characters of a label of ``analyze``'s run lists (a key of dvc.lock's params record)."""
+
 
 def _merge(base: dict, over: dict) -> dict:
     out = copy.deepcopy(base)
