@@ -196,8 +196,7 @@ stages:
       - data/heldout/yardstick.json
     params:
       - world
-      - features
-      - agent
+      - features                     # not agent: no baseline asks ours' learner (tests/test_baselines.py)
       - reward
       - termination
       - starts

@@ -208,8 +208,32 @@ def test_every_baseline_runs_end_to_end_on_the_yardstick(inputs):
     grid = [r for r in result.catchment if r["policy"] == "descent_jdm"]
     assert len(grid) == n_grid == s["descent_jdm"]["catchment"]["poses"]
     assert s["planner"]["catchment"] is None
-    again = baselines(inputs, root / "yardstick.json", root / "again")
-    assert again.rows == result.rows  # same seeds, same episodes
+    # Same seeds, same episodes; and no baseline reads ours' learner settings, so dvc.yaml
+    # leaves the `agent` section out of the stage's params: another one changes nothing.
+    again = baselines(another_agent(inputs), root / "yardstick.json", root / "again")
+    assert again.rows == result.rows and again.catchment == result.catchment
+    assert again.summary == result.summary
+
+
+def another_agent(inputs):
+    """``inputs`` with another ``agent`` section (ours' learner; a baseline never asks it)."""
+    p = inputs.params
+    agent = p.agent.model_copy(
+        update={
+            "lam": 0.3,
+            "gamma": 1.0,
+            "alpha0": 0.01,
+            "epsilon0": 0.2,
+            "epsilon_decay_fraction": 0.5,
+            "temperature": 1.0,
+            "traces": "accumulating",
+            "centring": False,
+            "schedule_clock": "episodes",
+        }
+    )
+    params = p.model_copy(update={"agent": agent})
+    assert params.trained().agent != p.trained().agent
+    return type(inputs)(params, inputs.thresholds, inputs.views, inputs.snapshots)
 
 
 @pytest.mark.slow
@@ -256,8 +280,12 @@ def test_the_deep_baselines_train_and_run_on_the_yardstick_as_a_stage(inputs):
     mine = [r for r in result.rows if r["policy"] == "ppo_mlp"]
     assert [r["path_m"] for r in mine[: len(final)]] != [r["path_m"] for r in mine[len(final) :]]
     assert tsv_text(result.rows).count("\n") == 1 + len(result.rows)  # one episodes.tsv
-    again = baselines(inputs, root / "yardstick.json", root / "again")
-    assert again.rows == result.rows  # same seeds, same weights, same episodes
+    # same seeds, same weights, same episodes, whatever ours' learner settings
+    again = baselines(another_agent(inputs), root / "yardstick.json", root / "again")
+    assert again.rows == result.rows and again.summary == result.summary
+    for model in sorted((root / "deep" / "deep").rglob("model_*.zip")):
+        twin = root / "again" / "deep" / model.relative_to(root / "deep" / "deep")
+        assert twin.read_bytes() == model.read_bytes(), model
 
     # the report's sample-efficiency section reads the stage's metrics as written
     summary = json.loads(json.dumps(result.summary))
