@@ -289,6 +289,27 @@ def test_serve_waits_out_a_port_taken_after_the_check(run_root: Path) -> None:
     server.stop()
 
 
+def test_a_port_that_only_listens_is_not_taken_for_the_viewer() -> None:
+    """The launch waits for the web port to answer HTTP: a bare listener there (another
+    program's, taken after the check) would otherwise pass for the started viewer."""
+    import http.server
+    import threading
+
+    from homing.records.serve import _answers_http
+
+    with socket.socket() as bare:
+        bare.bind(("127.0.0.1", 0))
+        bare.listen()
+        assert not _answers_http("127.0.0.1", bare.getsockname()[1])
+    web = http.server.ThreadingHTTPServer(("127.0.0.1", 0), http.server.SimpleHTTPRequestHandler)
+    threading.Thread(target=web.serve_forever, daemon=True).start()
+    try:
+        assert _answers_http("127.0.0.1", web.server_address[1])
+    finally:
+        web.shutdown()
+        web.server_close()
+
+
 def test_bind_help_says_what_another_address_exposes() -> None:
     proc = subprocess.run(
         [*HOMING_CMD, "replay", "--help"], capture_output=True, text=True, timeout=60

@@ -108,6 +108,18 @@ def _listening(host: str, port: int) -> bool:
         return False
 
 
+def _answers_http(host: str, port: int) -> bool:
+    """Whether an HTTP server answers on ``host:port``: a port that only listens may be another
+    program's (taken between the check and the launch), and the viewer's answers."""
+    try:
+        with socket.create_connection((_local(host), port), timeout=1.0) as s:
+            s.settimeout(1.0)
+            s.sendall(b"HEAD / HTTP/1.0\r\n\r\n")
+            return s.recv(5) == b"HTTP/"
+    except OSError:
+        return False
+
+
 def check_reachable(url: str) -> None:
     """One line if nothing listens at a ``rerun+http://host:port/proxy`` URL.
 
@@ -259,7 +271,9 @@ class ViewerServer:
                 start_new_session=True,
             )
         deadline = time.monotonic() + START_TIMEOUT
-        while not all(_listening(self.host, port) for port, _ in self._ports()):
+        while not (
+            _listening(self.host, self.grpc_port) and _answers_http(self.host, self.web_port)
+        ):
             if self._proc.poll() is not None:
                 self._failed()
             if time.monotonic() > deadline:
