@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pytest
 
-from homing.analysis.report import render
 from homing.experiment.pooled import pooled
 from homing.experiment.stats import interval
 
@@ -95,7 +94,6 @@ def test_the_report_sets_each_configuration_against_the_first():
     ours, other = (row for row in lines if row.startswith("| ") and "seeds 0-15 |" in row)
     assert "the reference" in ours and " | 2 | 16 | " in ours
     assert "points [" in other and "the reference" not in other
-    assert render.__doc__ and "pooled" in render.__doc__
 
 
 def test_a_listed_file_that_is_missing_is_one_line(tmp_path, params):

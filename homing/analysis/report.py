@@ -37,13 +37,15 @@ def _ci(e: dict | None, pct: bool = True, fmt: str = ".2f") -> str:
     return f"{show(e['mean'])}{unit} [{show(e['ci_low'])}, {show(e['ci_high'])}]"
 
 
-def _points(e: dict | None) -> str:
-    """A difference of two shares over trials: '+29 points [13, 48]'."""
+def _points(e: dict | None, pct: bool = True) -> str:
+    """A difference of two means over trials: of shares, '+29 points [+13, +48]' (pct), else
+    '+0.07 [+0.00, +0.14]'."""
     if not e or e.get("mean") is None:
         return "–"
+    show = (lambda v: f"{100 * v:+.0f}") if pct else (lambda v: f"{v:+.2f}")
     lo, hi = e.get("ci_low"), e.get("ci_high")
-    band = f" [{100 * lo:+.0f}, {100 * hi:+.0f}]" if lo is not None else ""
-    return f"{100 * e['mean']:+.0f} points{band}"
+    band = f" [{show(lo)}, {show(hi)}]" if lo is not None else ""
+    return f"{show(e['mean'])}{' points' if pct else ''}{band}"
 
 
 def _times(x: float | None) -> str:
@@ -301,7 +303,9 @@ def _pooled(pooled: dict[str, dict]) -> list[str]:
     for label, e in pooled.items():
         d = e.get("difference")
         if d:
-            against = f"{_points(d['success'])} | {_signed(d['spl'])} | {_points(d['catchment'])}"
+            against = (
+                f"{_points(d['success'])} | {_points(d['spl'], False)} | {_points(d['catchment'])}"
+            )
         else:
             against = ("the reference" if label == reference else "not paired") + " | | "
         lines.append(
@@ -311,15 +315,6 @@ def _pooled(pooled: dict[str, dict]) -> list[str]:
             f"{against} |"
         )
     return lines + [""]
-
-
-def _signed(e: dict | None) -> str:
-    """A difference of two means that are not shares: '+0.07 [+0.00, +0.14]'."""
-    if not e or e.get("mean") is None:
-        return "–"
-    lo, hi = e.get("ci_low"), e.get("ci_high")
-    band = f" [{lo:+.2f}, {hi:+.2f}]" if lo is not None else ""
-    return f"{e['mean']:+.2f}{band}"
 
 
 def _catchment_cell(c: dict | None, n_trials: int) -> str:

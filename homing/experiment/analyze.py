@@ -96,20 +96,27 @@ class PooledRunMetrics(_Open):
     catchment: dict | None = None
 
 
+def listed_file(name: str, where: str, writer: str) -> Path:
+    """A metrics file that params lists (``where``), or one line naming it and its fix."""
+    path = Path(name)
+    if not path.is_file():
+        raise HomingError(
+            f"{path}: listed in {where}, but there is no such file; write it with {writer} "
+            "or take it out of params.yaml"
+        )
+    return path
+
+
 def pooled_runs(params: Params) -> dict[str, dict]:
     """Every configuration of ``analyze.pooled``, its runs pooled (homing/experiment/pooled.py)."""
     runs = {}
     for label, names in params.analyze.pooled.items():
-        files = []
-        for name in names:
-            if not Path(name).is_file():
-                raise HomingError(
-                    f"{name}: listed in analyze.pooled under {label!r}, but there is no such "
-                    'file; write it with pipeline/evaluate.py (README, "Measuring another run") '
-                    "or take it out of params.yaml"
-                )
-            files.append(read_json(Path(name), "evaluate", PooledRunMetrics))
-        runs[label] = files
+        where = f"analyze.pooled under {label!r}"
+        writer = 'pipeline/evaluate.py (README, "Measuring another run")'
+        runs[label] = [
+            read_json(listed_file(name, where, writer), "evaluate", PooledRunMetrics)
+            for name in names
+        ]
     p = params.evaluate
     return pooled(runs, p.confidence, p.resamples, p.seed)
 
@@ -128,13 +135,11 @@ def with_deep_runs(baselines: dict | None, runs: dict[str, str]) -> dict | None:
     out = {**baselines, "deep": {**(baselines.get("deep") or {})}}
     kinds = out["deep"]["kinds"] = dict(out["deep"].get("kinds") or {})
     for label, name in runs.items():
-        path = Path(name)
-        if not path.is_file():
-            raise HomingError(
-                f"{path}: listed in analyze.compare_baselines as {label!r}, but there is no such "
-                'file; write it with pipeline/baselines.py (README, "Deep-RL baselines") or '
-                "take it out of params.yaml"
-            )
+        path = listed_file(
+            name,
+            f"analyze.compare_baselines as {label!r}",
+            'pipeline/baselines.py (README, "Deep-RL baselines")',
+        )
         other = read_json(path, "baselines", DeepRunMetrics)
         for kind, e in (other["deep"].get("kinds") or {}).items():
             kinds[f"{kind}, {label}"] = e

@@ -402,6 +402,10 @@ class ExecutorParams(Strict):
         return value
 
 
+LABEL_MAX = 64
+"""Characters of a label of ``analyze``'s run lists (a key of dvc.lock's params record)."""
+
+
 class AnalyzeParams(Strict):
     """Section ``analyze``: how the figures are drawn."""
 
@@ -438,10 +442,6 @@ class AnalyzeParams(Strict):
                 "writes a dvc.lock it cannot read back): say the rest in a comment"
             )
         return runs
-
-
-LABEL_MAX = 64
-"""Characters of a label of ``analyze``'s run lists (a key of dvc.lock's params record)."""
 
 
 def _merge(base: dict, over: dict) -> dict:

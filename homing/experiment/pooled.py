@@ -51,24 +51,29 @@ def pooled(
     def est(values) -> dict:
         return interval(values, level, resamples, seed).as_dict()
 
+    def joined(files: list[dict[str, list[float]]]) -> dict[str, np.ndarray]:
+        return {k: np.concatenate([f[k] for f in files]) for k in files[0]}
+
     per = {label: [per_trial(m) for m in files] for label, files in runs.items()}
-    reference = next(iter(per), None)
+    if not per:
+        return {}
+    reference = next(iter(per))
+    counts = [len(f["success"]) for f in per[reference]]
+    ref = joined(per[reference])
     out: dict[str, dict[str, Any]] = {}
     for label, files in per.items():
-        joined = {k: np.concatenate([f[k] for f in files]) for k in files[0]}
+        mine = joined(files)
         entry: dict[str, Any] = {
             "runs": len(files),
-            "trials": int(len(joined["success"])),
-            **{k: est(joined[k]) for k in MEASURES},
-            "training_start_successes": int(np.nansum(joined["training_start"])),
-            "stable_trials": int(np.nansum(joined["stable"])),
+            "trials": int(len(mine["success"])),
+            **{k: est(mine[k]) for k in MEASURES},
+            "training_start_successes": int(np.nansum(mine["training_start"])),
+            "stable_trials": int(np.nansum(mine["stable"])),
         }
-        ref = per[reference]
-        aligned = [len(a["success"]) for a in ref] == [len(b["success"]) for b in files]
-        if label != reference and aligned:
+        if label != reference and [len(f["success"]) for f in files] == counts:
             entry["difference"] = {
                 "reference": reference,
-                **{k: est(joined[k] - np.concatenate([f[k] for f in ref])) for k in MEASURES},
+                **{k: est(mine[k] - ref[k]) for k in MEASURES},
             }
         out[label] = entry
     return out
