@@ -64,7 +64,9 @@ features:                          # section IV-C, IV-K: histograms and the RBF 
   sigma_min: 0.001                 # ours: floor on sigma_i (eq. 19) while it is undefined
   parts: 1                         # 1: the whole image (the paper). ours, an option: features from
                                    #   P vertical strips (3: left, centre, right), each against the same
-                                   #   strip of the stored views; the JDM keeps the whole image
+                                   #   strip of the stored views; the JDM keeps the whole image (study
+                                   #   variant `strips`; docs/notebook.md, 2026-12-17: image strips on
+                                   #   the arrivals clock)
 
 calibrate:                         # ours: how psi and psi' are measured (the paper: "purely empirical")
   grid_spacing: 0.05               # arena grid, metres
@@ -143,7 +145,8 @@ starts:                            # where a training episode begins (section V:
   growth: 0.01                     # ours, curriculum: metres more per episode that got home
   clearance: 0.02                  # ours: room between the robot and any wall or object
 
-paper:                             # the paper exactly as written (overrides of the four above)
+paper:                             # the paper exactly as written (overrides of ours' sections above)
+  features: {parts: 1}             # section IV-K: the whole image's histograms
   agent: {gamma: 1.0, lambda: 0.8, alpha0: 0.0001, temperature: 1.0, traces: accumulating,
           update: paper, theta_init: 1.0, centring: false, pessimistic_init: false,
           schedule_clock: episodes}
@@ -208,9 +211,12 @@ study:                             # ours against its variants, ranked (homing/e
       window: 50
       heldout_starts: 100          # every held-out start
   reference: ours                  # every variant is compared with this one
-  variants:                        # each: ours with one change undone (or the paper itself)
+  variants:                        # each: ours with one change undone or one option added (strips),
+                                   #   or the paper itself
     ours: {}
     paper: {preset: paper}
+    strips: {features: {parts: 3}, agent: {alpha0: 0.001}}    # left, centre, right; alpha * |phi|^2
+                                   #   as the whole image's at 0.003
     no_centring: {agent: {centring: false}}
     zero_init: {agent: {pessimistic_init: true}}               # weights and bias start at 0
     paper_reward: {reward: {potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0}}
@@ -279,6 +285,8 @@ analyze:
     ours on the episodes clock (section V-B), seeds 0-7: data/metrics/episodes_clock_yardstick.json  # ε: 90 episodes
     ours on the episodes clock, seeds 8-15: data/metrics/episodes_clock_seeds8_15_yardstick.json
     ours with eq. 13's accumulating traces, on the episodes clock: data/metrics/accumulating_yardstick.json
+    ours on three image strips (features.parts 3), seeds 0-7: data/metrics/strips_yardstick.json
+    ours on three image strips, seeds 8-15: data/metrics/strips_seeds8_15_yardstick.json
   pooled:                          # one configuration's seed sets pooled (data/metrics/pooled.json):
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the same seed sets in one order
@@ -286,6 +294,7 @@ analyze:
     ε at its floor after 90 arrivals, seeds 0-15: [data/metrics/epsilon_90_arrivals_yardstick.json, data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json]
     ε at its floor after 25 arrivals, seeds 0-15: [data/metrics/epsilon_25_arrivals_yardstick.json, data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json]
     the episodes clock (ε after 90 episodes), seeds 0-15: [data/metrics/episodes_clock_yardstick.json, data/metrics/episodes_clock_seeds8_15_yardstick.json]
+    three image strips (features.parts 3), seeds 0-15: [data/metrics/strips_yardstick.json, data/metrics/strips_seeds8_15_yardstick.json]
   compare_baselines:               # other runs of the deep baselines: label -> their baselines metrics JSON
     long run: data/metrics/baselines_85k.json   # 3 seeds x 85,221 env steps (README, "Deep-RL baselines")
 

@@ -134,7 +134,7 @@ def experiment(inputs, steps: int):
     v = p.trained()
     world = p.world.model_copy(update={"max_episode_steps": steps})
     return build_experiment(
-        world, v, p.features, thresholds_for(v, inputs.thresholds), inputs.snapshots, 1, 0, False
+        world, v, thresholds_for(v, inputs.thresholds), inputs.snapshots, 1, 0, False
     )
 
 

@@ -70,7 +70,6 @@ def spec_for(inputs: Inputs, out: Path, kind: str, algo, budget: int, start, ste
         out=out,
         world=world,
         variant=v,
-        features=inputs.params.features,
         thresholds=PSI,
         snapshots=inputs.snapshots,
         params={},

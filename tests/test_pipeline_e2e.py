@@ -109,7 +109,8 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     from homing.records import read_episode
 
     ep = read_episode(logs[0], images=True)
-    assert ep.images.shape[1:] == (48, 64, 3) and ep.phi.shape[1] == 7 * 3 * 86
+    parts = yaml.safe_load((project / "params.yaml").read_text())["features"]["parts"]
+    assert ep.images.shape[1:] == (48, 64, 3) and ep.phi.shape[1] == 7 * parts * 3 * 86
     paper_log = next((d / "study/paper/logs").rglob("*.mcap"))
     assert read_episode(paper_log).phi.shape[1] == 774  # m = 3: n = 774 as in section V-A
     assert 1 <= len(ep) <= 15

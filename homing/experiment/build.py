@@ -14,7 +14,7 @@ from homing.experiment.config import Variant
 from homing.files import read_json
 from homing.learner import SarsaLambda
 from homing.sim.config import Pose2D, WorldConfig
-from homing.vision import FeaturesConfig, HomingReward, HomingVision
+from homing.vision import HomingReward, HomingVision
 
 if TYPE_CHECKING:
     import gymnasium as gym
@@ -86,7 +86,6 @@ class Experiment:
 def build_experiment(
     world: WorldConfig,
     variant: Variant,
-    features: FeaturesConfig,
     thresholds: tuple[float, float],
     snapshots: Path,
     episodes: int,
@@ -105,7 +104,7 @@ def build_experiment(
         used_views(variant, snaps.view_poses(meta["views"])),
     )
     psi, psi_prime = thresholds
-    vision = HomingVision(images, features, psi, variant.termination.rule)
+    vision = HomingVision(images, variant.features, psi, variant.termination.rule)
     agent = SarsaLambda(
         variant.agent.sized(vision.n_features, episodes), rng=np.random.default_rng(seed)
     )

@@ -52,9 +52,12 @@ class Variant(Strict):
     reward: RewardConfig
     termination: TerminationConfig
     starts: StartsConfig
+    features: FeaturesConfig
+    """The RBF features it learns on: ``features`` of params.yaml, ``parts`` its own."""
 
     def recorded(self) -> dict[str, Any]:
-        """As params.yaml spells it (the runs' fingerprints and the logs' params record)."""
+        """As params.yaml spells it (the runs' fingerprints and the logs' params record); the
+        features are recorded beside it, as their own section (``Inputs.recorded``)."""
         return {
             "agent": self.agent.recorded(),
             "reward": self.reward.model_dump(),
@@ -72,6 +75,8 @@ class Overrides(Strict):
     reward: dict[str, Any] = {}
     termination: dict[str, Any] = {}
     starts: dict[str, Any] = {}
+    features: dict[str, Any] = {}
+    """Only ``parts``: the bin size and σ's floor are calibrate's, one for every configuration."""
 
     def changes(self) -> dict[str, dict[str, Any]]:
         return {k: v for k, v in self.model_dump(exclude={"preset"}).items() if v}
@@ -489,7 +494,15 @@ class Params(Strict):
     def _variants_valid(self) -> Params:
         # Every configuration a stage may train is checked up front, with its own key path.
         for name in ("paper", *self.study.all_variants()):
-            views = self.variant(name).termination.views
+            v = self.variant(name)
+            if v.features.model_copy(update={"parts": 1}) != self.features.model_copy(
+                update={"parts": 1}
+            ):
+                raise ValueError(
+                    f"variant '{name}': only features.parts may change per configuration (the "
+                    "bin size and sigma_min are calibrated once); set them in `features`"
+                )
+            views = v.termination.views
             if views is not None and views not in self.calibrate.view_subsets:
                 raise ValueError(
                     f"variant '{name}': termination.views {views} is not calibrated; add it "
@@ -526,7 +539,11 @@ class Params(Strict):
 
     def ours(self) -> Variant:
         return Variant(
-            agent=self.agent, reward=self.reward, termination=self.termination, starts=self.starts
+            agent=self.agent,
+            reward=self.reward,
+            termination=self.termination,
+            starts=self.starts,
+            features=self.features,
         )
 
     def variant(self, name: str) -> Variant:
@@ -545,7 +562,7 @@ class Params(Strict):
             )
         else:
             raise ParamsError(f"unknown configuration '{name}'; choose one of {self.variant_names}")
-        base = self.ours().recorded()
+        base = {**self.ours().recorded(), "features": self.features.model_dump()}
         if over.preset == "paper":
             base = _merge(base, self.paper.changes())
         return validate(Variant, _merge(base, over.changes()), where)

@@ -31,7 +31,6 @@ from homing.experiment.config import EvaluateParams, HeldoutParams, LogParams, P
 from homing.experiment.spec import RunSpec
 from homing.experiment.stats import interval
 from homing.sim.config import Pose2D
-from homing.vision import FeaturesConfig
 
 if TYPE_CHECKING:
     from homing.baselines.policy import Policy
@@ -57,7 +56,6 @@ class TrainedRun:
     name: str
     """The configuration's name (``train.config`` as recorded), else the directory's."""
     variant: Variant
-    features: FeaturesConfig
     thresholds: tuple[float, float]
     """(ψ, ψ′) the run was trained with."""
     trials: list[int]
@@ -100,8 +98,8 @@ def trained_run(path: Path, params: Params) -> TrainedRun:
         raise HomingError(f"{meta.path}: its params record names no configuration")
     # A run recorded before the starts section trained every episode from the training start.
     fixed = {**params.starts.model_dump(), "rule": "fixed"}
-    variant = validate(Variant, {"starts": fixed, **recorded["variant"]}, "variant")
-    features = validate(FeaturesConfig, recorded["features"], "features")
+    as_run = {"starts": fixed, **recorded["variant"], "features": recorded["features"]}
+    variant = validate(Variant, as_run, "variant")
     here = params.world.model_dump(mode="json", exclude={"max_episode_steps"})
     there = {k: v for k, v in recorded["world"].items() if k != "max_episode_steps"}
     if json.loads(json.dumps(here)) != there:
@@ -126,7 +124,6 @@ def trained_run(path: Path, params: Params) -> TrainedRun:
         path=path,
         name=str(recorded.get("train", {}).get("config") or path.name),
         variant=variant,
-        features=features,
         thresholds=thresholds_for(variant, recorded["thresholds"]),
         trials=found,
         episodes=max(episodes),
@@ -558,7 +555,7 @@ def evaluate(inputs: Inputs, yardstick_path: Path, run_dir: Path, out: Path) -> 
     recorded = {
         "run": {"name": run.name, "fingerprint": run.fingerprint},
         "world": world.model_dump(),
-        "features": run.features.recorded(),
+        "features": run.variant.features.recorded(),
         "variant": run.variant.recorded(),
         "evaluate": p.model_dump(),
         "heldout": h.model_dump(),
@@ -567,7 +564,6 @@ def evaluate(inputs: Inputs, yardstick_path: Path, run_dir: Path, out: Path) -> 
         out=out,
         world=world.model_copy(update={"max_episode_steps": p.max_episode_steps}),
         variant=run.variant,
-        features=run.features,
         thresholds=run.thresholds,
         snapshots=inputs.snapshots,
         params=recorded,

@@ -58,7 +58,7 @@ class Inputs:
         """What a run's results depend on: its fingerprint and the logs' params record."""
         return {
             "world": self.params.world.model_dump(),
-            "features": self.params.features.recorded(),
+            "features": variant.features.recorded(),
             "variant": variant.recorded(),
             **sections,
             "thresholds": self.thresholds,
@@ -74,7 +74,6 @@ class Inputs:
             "out": out,
             "world": world,
             "variant": variant,
-            "features": self.params.features,
             "thresholds": thresholds_for(variant, self.thresholds),
             "snapshots": self.snapshots,
             "params": recorded,

@@ -134,7 +134,6 @@ def probe(
     x = build_experiment(
         world,
         trained.variant,
-        trained.features,
         trained.thresholds,
         snapshots,
         trained.episodes,

@@ -9,7 +9,6 @@ from typing import TYPE_CHECKING, Any
 
 from homing.experiment.config import LogParams, Variant
 from homing.sim.config import WorldConfig
-from homing.vision import FeaturesConfig
 
 if TYPE_CHECKING:
     from homing.experiment.build import Experiment
@@ -25,7 +24,7 @@ class RunSpec:
     world: WorldConfig
     """The world, its step limit already the stage's."""
     variant: Variant
-    features: FeaturesConfig
+    """The configuration, its features among it."""
     thresholds: tuple[float, float]
     """(ψ, ψ′) calibrated for the variant's termination rule and stored views."""
     snapshots: Path
@@ -41,7 +40,6 @@ class RunSpec:
         return build_experiment(
             self.world,
             self.variant,
-            self.features,
             self.thresholds,
             self.snapshots,
             episodes,
