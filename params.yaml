@@ -102,6 +102,9 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
                                    #   and 25 measured too: docs/notebook.md, 2026-12-16: the ε decay
                                    #   on sixteen seeds)
   epsilon_schedule: exponential    # ours
+  epsilon_miss_window: 0           # ours, an option: W > 0 keeps epsilon >= epsilon0 x the share of
+                                   #   the last W episodes that missed home (0: off; docs/notebook.md,
+                                   #   2026-12-17: epsilon that rises when arrivals stop)
   schedule_clock: arrivals         # ours: eps and alpha fall with the episodes that reached home (the
                                    #   paper's 'episodes': "through episodes", section V-B); over 16 seeds
                                    #   no trial is left unlearned (docs/notebook.md, 2026-12-16: the

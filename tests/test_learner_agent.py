@@ -147,3 +147,38 @@ def test_arrivals_clock_holds_the_schedules_until_home_is_reached(tmp_path):
     by_episode.step(-1.0, phi, terminated=False)
     by_episode.end_episode()
     assert by_episode.clock == 2 and by_episode.arrivals == 0
+
+
+def test_epsilon_rises_again_when_a_trial_stops_reaching_home(tmp_path):
+    # ε falls to its floor within 2 arrivals; then misses push it back up to ε₀ × their share.
+    c = SarsaConfig.paper(
+        n_features=2,
+        final_episode=10,
+        epsilon_decay_fraction=0.2,
+        schedule_clock="arrivals",
+        epsilon_miss_window=4,
+    )
+    agent = SarsaLambda(c, rng=0)
+    phi = np.array([1.0, 0.5])
+
+    def episode(home: bool) -> float:
+        agent.begin_episode(phi)
+        agent.step(-1.0, phi, terminated=home)
+        return agent.end_episode().epsilon
+
+    for _ in range(4):
+        episode(home=True)
+    assert agent.epsilon == pytest.approx(c.epsilon_min)  # 4 of the last 4 home: the schedule
+    seen = [episode(home=False) for _ in range(4)]
+    # the episode after k misses of the last 4 runs at ε₀ · k / 4 where that beats the floor
+    assert seen == pytest.approx([c.epsilon_min, 0.125, 0.25, 0.375])
+    assert agent.epsilon == c.epsilon0
+    agent.save(tmp_path / "a.npz")
+    again = SarsaLambda.load(tmp_path / "a.npz")
+    assert again.epsilon == c.epsilon0 and again._recent == "0000"
+    episode(home=True)
+    assert agent.epsilon == pytest.approx(0.375)  # one of the last four home
+
+    off = SarsaConfig.paper(n_features=2, final_episode=10, schedule_clock="arrivals")
+    assert "epsilon_miss_window" not in off.model_dump()  # records of runs without it unchanged
+    assert c.recorded()["epsilon_miss_window"] == 4

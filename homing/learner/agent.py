@@ -118,6 +118,7 @@ class SarsaLambda:
         )
         self.episode = 1  # the current (or next) episode, counted from 1 as in eq. 14
         self.arrivals = 0  # episodes ended by a terminal step (home), for schedule_clock
+        self._recent = ""  # epsilon_miss_window: the last W episodes, "1" home, "0" not
         self._action: int | None = min(int(Action.GO_FORWARD), c.n_actions - 1)  # Fig. 3: a₀ ← 2
         self._x: np.ndarray | None = None  # learner input for s_t (centred, with bias)
         self._in_episode = False
@@ -134,8 +135,13 @@ class SarsaLambda:
 
     @property
     def epsilon(self) -> float:
-        """ε for the current episode."""
-        return self.epsilon_at(self.clock)
+        """ε for the current episode: the schedule's, or ε₀ × the share of the last
+        ``epsilon_miss_window`` episodes that missed home where that is higher."""
+        scheduled = self.epsilon_at(self.clock)
+        if not self._recent:
+            return scheduled
+        misses = self._recent.count("0") / len(self._recent)
+        return max(scheduled, self.config.epsilon0 * misses)
 
     @property
     def clock(self) -> int:
@@ -243,6 +249,8 @@ class SarsaLambda:
         self._x = None
         self.episode += 1
         self.arrivals += int(self._terminated)
+        if window := c.epsilon_miss_window:
+            self._recent = (self._recent + str(int(self._terminated)))[-window:]
         return stats
 
     def _choose(self, q: np.ndarray) -> tuple[int, np.ndarray, bool]:
@@ -282,8 +290,12 @@ class SarsaLambda:
     )
 
     def _counters(self) -> tuple[str, ...]:
-        # Q_old exists only for dutch traces; other checkpoints keep their format byte for byte.
-        return (*self._COUNTERS, "_q_old") if self.config.traces == "dutch" else self._COUNTERS
+        # Q_old exists only for dutch traces, the recent outcomes only with epsilon_miss_window;
+        # other checkpoints keep their format byte for byte.
+        extra = ("_q_old",) * (self.config.traces == "dutch") + (
+            ("_recent",) * bool(self.config.epsilon_miss_window)
+        )
+        return (*self._COUNTERS, *extra)
 
     def state_dict(self) -> dict[str, np.ndarray]:
         """The whole learner state as arrays (``np.savez``-ready): θ, traces, centring

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, SerializerFunctionWrapHandler, model_serializer, model_validator
 
 from homing.actions import ACTIONS
 from homing.params import Strict
@@ -86,6 +86,18 @@ class SarsaConfig(Strict):
     """Initial value of the non-bias weights when pessimistic_init (not in the paper)."""
     tracked_components: tuple[Annotated[int, Field(ge=0)], ...] = ()
     """θ component indices reported per episode (Fig. 5c); empty: 5 evenly spread indices."""
+    epsilon_miss_window: Annotated[int, Field(ge=0)] = 0
+    """Ours, an option: W > 0 keeps ε at least ε₀ × the share of the last W episodes that did
+    not reach home, so a trial that stops arriving explores again; 0: the schedule alone."""
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        # Left out while off, so the records, fingerprints and checkpoints of runs without the
+        # option are those of runs before it existed.
+        data = handler(self)
+        if not self.epsilon_miss_window:
+            data.pop("epsilon_miss_window", None)
+        return data
 
     @model_validator(mode="after")
     def _consistent(self) -> SarsaConfig:
