@@ -13,7 +13,8 @@ def test_a_short_run_has_the_reference_runs_alpha_and_epsilon_episode_by_episode
     ours = params.variant("ours")
     reference = params.train.episodes
     # Validated again from its record, as a logged run would be read back.
-    short = Variant.model_validate(same_schedules(ours, episodes, reference).recorded()).agent
+    short = same_schedules(ours, episodes, reference)
+    short = Variant.from_record(short.recorded(), short.features.recorded()).agent
     a = ours.agent
 
     def eps(c, n: int, ep: int) -> float:

@@ -65,6 +65,11 @@ class Variant(Strict):
             "starts": self.starts.model_dump(),
         }
 
+    @classmethod
+    def from_record(cls, variant: dict[str, Any], features: dict[str, Any]) -> Variant:
+        """The configuration a run recorded: its ``recorded()`` and its features section."""
+        return validate(cls, {**variant, "features": features}, "variant")
+
 
 class Overrides(Strict):
     """Changes to ours: the ``paper`` section, or one variant of the study."""

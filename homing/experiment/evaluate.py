@@ -75,7 +75,6 @@ def trained_run(path: Path, params: Params) -> TrainedRun:
     another world than ``params``')."""
     from homing.experiment.build import thresholds_for
     from homing.experiment.train import read_checkpoint, read_stamp
-    from homing.params import validate
     from homing.records import find_episode, read_meta
 
     trials_dir = path / "trials"
@@ -98,8 +97,7 @@ def trained_run(path: Path, params: Params) -> TrainedRun:
         raise HomingError(f"{meta.path}: its params record names no configuration")
     # A run recorded before the starts section trained every episode from the training start.
     fixed = {**params.starts.model_dump(), "rule": "fixed"}
-    as_run = {"starts": fixed, **recorded["variant"], "features": recorded["features"]}
-    variant = validate(Variant, as_run, "variant")
+    variant = Variant.from_record({"starts": fixed, **recorded["variant"]}, recorded["features"])
     here = params.world.model_dump(mode="json", exclude={"max_episode_steps"})
     there = {k: v for k, v in recorded["world"].items() if k != "max_episode_steps"}
     if json.loads(json.dumps(here)) != there:
