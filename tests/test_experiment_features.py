@@ -9,6 +9,7 @@ from homing.errors import ParamsError
 from homing.experiment.config import Params
 from homing.experiment.inputs import Inputs
 from homing.params import read_params
+from tests.conftest import PARAMS_FILE
 
 PSI = {"min_view_mean": {"psi": 0.010}, "min_channel_view": {"psi": 0.012}}
 CALIBRATED = {"psi": PSI, "psi_prime": 0.08, "subsets": {"1,3,5": {"psi": PSI, "psi_prime": 0.07}}}
@@ -17,7 +18,7 @@ CALIBRATED = {"psi": PSI, "psi_prime": 0.08, "subsets": {"1,3,5": {"psi": PSI, "
 def _params(tmp_path, edit) -> Params:
     import yaml
 
-    data = read_params("tests/data/params.yaml")
+    data = read_params(PARAMS_FILE)
     edit(data)
     path = tmp_path / "params.yaml"
     path.write_text(yaml.safe_dump(data, allow_unicode=True))
@@ -55,5 +56,5 @@ def test_a_configuration_may_not_change_the_calibrated_bin_size(tmp_path):
     def edit(data: dict) -> None:
         data["study"]["variants"]["coarse"] = {"features": {"bin_size": 4}}
 
-    with pytest.raises(ParamsError, match=r"variant 'coarse': only features.parts"):
+    with pytest.raises(ParamsError, match=r"study.variants.coarse.features: only parts"):
         _params(tmp_path, edit)

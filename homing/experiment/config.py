@@ -83,6 +83,16 @@ class Overrides(Strict):
     features: dict[str, Any] = {}
     """Only ``parts``: the bin size and σ's floor are calibrate's, one for every configuration."""
 
+    @field_validator("features")
+    @classmethod
+    def _only_parts(cls, features: dict[str, Any]) -> dict[str, Any]:
+        if other := sorted(set(features) - {"parts"}):
+            raise ValueError(
+                f"only parts may change per configuration, not {', '.join(other)} (the bin size "
+                "and sigma_min are calibrated once): set them in `features`"
+            )
+        return features
+
     def changes(self) -> dict[str, dict[str, Any]]:
         return {k: v for k, v in self.model_dump(exclude={"preset"}).items() if v}
 
@@ -499,15 +509,7 @@ class Params(Strict):
     def _variants_valid(self) -> Params:
         # Every configuration a stage may train is checked up front, with its own key path.
         for name in ("paper", *self.study.all_variants()):
-            v = self.variant(name)
-            if v.features.model_copy(update={"parts": 1}) != self.features.model_copy(
-                update={"parts": 1}
-            ):
-                raise ValueError(
-                    f"variant '{name}': only features.parts may change per configuration (the "
-                    "bin size and sigma_min are calibrated once); set them in `features`"
-                )
-            views = v.termination.views
+            views = self.variant(name).termination.views
             if views is not None and views not in self.calibrate.view_subsets:
                 raise ValueError(
                     f"variant '{name}': termination.views {views} is not calibrated; add it "

@@ -292,10 +292,12 @@ class SarsaLambda:
     def _counters(self) -> tuple[str, ...]:
         # Q_old exists only for dutch traces, the recent outcomes only with epsilon_miss_window;
         # other checkpoints keep their format byte for byte.
-        extra = ("_q_old",) * (self.config.traces == "dutch") + (
-            ("_recent",) * bool(self.config.epsilon_miss_window)
-        )
-        return (*self._COUNTERS, *extra)
+        counters = self._COUNTERS
+        if self.config.traces == "dutch":
+            counters += ("_q_old",)
+        if self.config.epsilon_miss_window:
+            counters += ("_recent",)
+        return counters
 
     def state_dict(self) -> dict[str, np.ndarray]:
         """The whole learner state as arrays (``np.savez``-ready): θ, traces, centring
