@@ -105,6 +105,9 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   epsilon_miss_window: 0           # ours, an option: W > 0 keeps epsilon >= epsilon0 x the share of
                                    #   the last W episodes that missed home (0: off; docs/notebook.md,
                                    #   2026-12-17: epsilon that rises when arrivals stop)
+  advantage_gap: 0.0               # ours, an option: beta of advantage learning (Baird 1999; Bellemare
+                                   #   et al. 2016): delta -= beta (max_b Q(s, b) - Q(s, a)); 0: off
+                                   #   (docs/notebook.md, 2026-12-17: advantage learning)
   schedule_clock: arrivals         # ours: eps and alpha fall with the episodes that reached home (the
                                    #   paper's 'episodes': "through episodes", section V-B); over 16 seeds
                                    #   no trial is left unlearned (docs/notebook.md, 2026-12-16: the
@@ -166,6 +169,15 @@ train:                             # section V: 8 trials x 500 episodes from the
   max_episode_steps: 300           # ours: step limit per training episode (about 5x the shortest path)
   workers: 2                       # trials run in this many processes at once
   log: {jpeg_quality: 75, phi_dtype: float16}
+  select:                          # which θ a trial keeps for evaluation (homing/experiment/keep.py)
+    rule: last                     # last: θ after its last episode (the paper) | validation (ours, an
+                                   #   option): of Q after every 10th of the last 100 episodes, the one
+                                   #   whose greedy policy gets home from most validation starts
+                                   #   (docs/notebook.md, 2026-12-17: a policy kept on validation starts)
+    every: 10
+    last: 100
+    starts: 24                     # validation starts: free poses drawn as the exploring starts are,
+    seed: 4242                     #   from their own seed (the yardstick's is heldout.seed)
 
 heldout:                           # ours: the yardstick every run is measured on (data/heldout/)
   seed: 2008                       # its own seed: no train, study or evaluate setting moves a start
@@ -231,6 +243,7 @@ study:                             # ours against its variants, ranked (homing/e
     no_stall_cost: {reward: {stall_cost: 0.0}}
     fixed_start: {starts: {rule: fixed}}                       # section V: every episode from the training start
     episodes_clock: {agent: {schedule_clock: episodes}}        # section V-B: schedules by the episode number
+    advantage_learning: {agent: {advantage_gap: 0.5}}          # Baird 1999; Bellemare et al. 2016
   sweeps:                          # the paper's future work (section VII): a variant per value
     lambda: {key: agent.lambda, values: [0.0, 0.5, 0.8, 0.95]}   # lambda_0 ... (ours: 0.9)
     m: {key: termination.views, values: {"3": [1, 3, 5], "5": [1, 2, 3, 4, 5]}}  # views within

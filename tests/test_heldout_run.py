@@ -172,3 +172,76 @@ def test_probe_runs_the_learner_from_a_pose_and_saves_the_episode(project, tmp_p
     start = ep.meta.arena["start"]
     assert (start["x"], start["y"]) == (0.5, 0.4)
     assert ep.meta.params["probe"]["policy"] == "greedy"
+
+
+def test_a_run_keeps_the_policy_that_validates_best_and_trains_the_same(project):
+    """train.select rule 'validation': the same training (episodes and final θ as the plain
+    run's), Q saved after the candidate episodes, each one's greedy policy run from the
+    validation starts, the best kept; evaluate measures the kept Q; a trial killed after its
+    last episode but before its validation validates again, to the same result."""
+    import numpy as np
+
+    params = yaml.safe_load((project / "params.yaml").read_text())
+    params["train"]["select"] = {
+        "rule": "validation",
+        "every": 1,
+        "last": 2,
+        "starts": 2,
+        "seed": 5,
+    }
+    (project / "params_keep.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    cmd = [
+        sys.executable,
+        "pipeline/train.py",
+        *("--params", "params_keep.yaml", "--snapshots", "data/snapshots"),
+        *("--thresholds", "data/calibration/thresholds.json", "--out", "data/keep"),
+        *("--metrics", "data/keep.json", "--plots", "data/keep.tsv"),
+    ]
+    proc = subprocess.run(cmd, cwd=project, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    d = project / "data"
+    kept = {}
+    for k in (0, 1):
+        tdir = f"trials/trial_{k:02d}"
+        assert (d / "keep" / tdir / "episodes.tsv").read_bytes() == (
+            d / "train" / tdir / "episodes.tsv"
+        ).read_bytes()
+        with (
+            np.load(d / "keep" / tdir / "checkpoint.npz") as z,
+            np.load(d / "train" / tdir / "checkpoint.npz") as plain,
+        ):
+            assert np.array_equal(z["agent/theta"], plain["agent/theta"])
+            assert sorted(f for f in z.files if f.startswith("select/q/")) == [
+                "select/q/0002",
+                "select/q/0003",
+            ]
+            successes = z["select/successes"]
+            assert successes[:, 0].tolist() == [2, 3] and set(successes[:, 1]) <= {0, 1, 2}
+            best = successes[:, 1].max()
+            assert int(z["select/kept"]) == max(e for e, n in successes if n == best)
+            kept[k] = (int(z["select/kept"]), successes.copy())
+
+    again = subprocess.run(
+        evaluate_cmd("data/keep", "data/keep_ev", "data/keep_ev.json"),
+        cwd=project,
+        capture_output=True,
+        text=True,
+    )
+    assert again.returncode == 0, again.stderr[-2000:]
+    plain_rows = read_tsv(d / "evaluate/episodes.tsv")
+    kept_rows = read_tsv(d / "keep_ev/episodes.tsv")
+    for k, (episode, _) in kept.items():  # a trial that kept its last Q is measured as before
+        if episode == 3:
+            mine = [r for r in kept_rows if r["trial"] == k]
+            assert mine == [r for r in plain_rows if r["trial"] == k]
+
+    ckpt = d / "keep/trials/trial_01/checkpoint.npz"
+    with np.load(ckpt) as z:
+        state = {f: z[f] for f in z.files if f not in ("select/kept", "select/successes")}
+    with open(ckpt, "wb") as f:
+        np.savez(f, **state)
+    proc = subprocess.run(cmd, cwd=project, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    with np.load(ckpt) as z:
+        assert int(z["select/kept"]) == kept[1][0]
+        assert np.array_equal(z["select/successes"], kept[1][1])

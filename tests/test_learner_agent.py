@@ -182,3 +182,50 @@ def test_epsilon_rises_again_when_a_trial_stops_reaching_home(tmp_path):
     off = SarsaConfig.paper(n_features=2, final_episode=10, schedule_clock="arrivals")
     assert "epsilon_miss_window" not in off.model_dump()  # records of runs without it unchanged
     assert c.recorded()["epsilon_miss_window"] == 4
+
+
+def test_advantage_learning_widens_the_gap_to_the_greedy_action():
+    """β > 0 subtracts β (max_b Q(s, b) − Q(s, a)) from δ: a non-greedy action's Q falls
+    further below the greedy one's than plain Sarsa leaves it; a greedy one's update is Sarsa's."""
+    phi = np.array([1.0, 0.0])
+
+    def after_one_step(beta: float, action: int) -> np.ndarray:
+        c = SarsaConfig.paper(n_features=2, update="textbook", advantage_gap=beta, gamma=0.9)
+        agent = SarsaLambda(c, rng=0)
+        agent.theta[:] = [[1.0, 0.0], [3.0, 0.0], [2.0, 0.0]]  # Q(s) = 1, 3, 2: a1 greedy
+        agent.begin_episode(phi)
+        agent._action = action
+        agent.step(-1.0, phi, terminated=True)
+        return agent.theta @ phi
+
+    sarsa, advantage = after_one_step(0.0, 0), after_one_step(0.5, 0)
+    # δ = −1 − 1 = −2 for Sarsa; −2 − 0.5 (3 − 1) = −3 with β = 0.5: a0 moves 1.5 × as far
+    assert (sarsa[0] - 1.0) / (advantage[0] - 1.0) == pytest.approx(2 / 3)
+    assert sarsa[1:] == pytest.approx([3.0, 2.0]) and advantage[1:] == pytest.approx([3.0, 2.0])
+    assert after_one_step(0.5, 1) == pytest.approx(after_one_step(0.0, 1))  # greedy: no gap
+    off = SarsaConfig.paper(n_features=2)
+    assert "advantage_gap" not in off.model_dump()  # records of runs without it unchanged
+    assert SarsaConfig.paper(n_features=2, advantage_gap=0.5).recorded()["advantage_gap"] == 0.5
+
+
+def test_q_weights_keep_a_policy_however_the_centring_mean_moves():
+    """q_weights folds the centring mean into the constant: set back later, under another
+    mean, Q is the one that was saved (a kept policy, homing/experiment/keep.py)."""
+    c = SarsaConfig.paper(n_features=3, centring=True, update="textbook")
+    agent = SarsaLambda(c, rng=1)
+    rng = np.random.default_rng(2)
+    phis = rng.random((6, 3))
+    agent.begin_episode(phis[0])
+    for phi in phis[1:3]:
+        agent.step(-1.0, phi, terminated=False)
+    saved, q_then = agent.q_weights(), [agent.q_values(p) for p in phis]
+    for phi in phis[3:]:
+        agent.step(-1.0, phi, terminated=False)  # θ and the centring mean move on
+    assert not np.allclose([agent.q_values(p) for p in phis], q_then)
+    agent.set_q_weights(saved)
+    assert np.allclose([agent.q_values(p) for p in phis], q_then)
+    with pytest.raises(ValueError, match="shape"):
+        agent.set_q_weights(saved[:, :3])
+    plain = SarsaLambda(SarsaConfig.paper(n_features=3), rng=1)  # no bias feature
+    with pytest.raises(ValueError, match="constant"):
+        plain.set_q_weights(saved)

@@ -19,6 +19,7 @@ from pydantic import Field, field_validator, model_validator
 from homing.baselines.deep_config import DQNConfig, Kind, PPOConfig
 from homing.errors import ParamsError
 from homing.experiment.calibrate import CalibrateConfig
+from homing.experiment.keep import SelectParams
 from homing.experiment.starts import StartsConfig
 from homing.learner import SarsaConfig
 from homing.params import Strict, read_params, validate
@@ -117,6 +118,8 @@ class TrainParams(Strict):
     """Step limit per training episode."""
     workers: Workers
     log: LogParams
+    select: SelectParams
+    """Which θ each trial keeps for evaluation (homing/experiment/keep.py)."""
 
     @model_validator(mode="after")
     def _distinct_seeds(self) -> TrainParams:

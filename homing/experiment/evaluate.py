@@ -306,14 +306,14 @@ def run_evaluation(spec: EvalSpec, progress=None) -> dict[str, list[dict]]:
     """Every policy × start, then the grid, of one trial; one row per episode of each."""
     import shutil
 
-    from homing.experiment.train import load_checkpoint
+    from homing.experiment.train import load_policy
     from homing.records import RunMeta, RunRecorder, episode_path
 
     p, h = spec.evaluate, spec.heldout
     for policy in p.policies if spec.starts else ():  # a retried job starts over (its logs)
         shutil.rmtree(episode_path(spec.out / "logs" / policy, spec.trial, 0).parent, True)
     x = spec.experiment(spec.episodes_trained, 0, learn_sigma=False)
-    load_checkpoint(Path(spec.checkpoint), x.agent, x.vision)  # θ, centring and σ as trained
+    load_policy(Path(spec.checkpoint), x.agent, x.vision)  # the kept Q; centring and σ as trained
     final_epsilon = x.agent.episode_epsilon  # the ε of the last trained episode
     rng = np.random.default_rng([p.seed, spec.trial])
     out: dict[str, list[dict]] = {"episodes": [], "catchment": []}

@@ -3,8 +3,9 @@
 ``dvc repro`` runs one stage at a time, so a stage uses both cores by itself: each job runs in
 its own spawned process with one lavapipe thread (``executor.backend: processes``), or as one
 Ray task of one CPU on a Ray cluster (``ray``). Either way jobs report progress to this
-process as ``(kind, trial, episode, steps)``, ``kind`` being "step" or "episode", and a job's
-files are the same bytes: the executor only decides where a job runs.
+process as ``(kind, trial, episode, steps)``, ``kind`` being "step" or "episode" (or
+"validate", with the validation episodes done and in all), and a job's files are the same
+bytes: the executor only decides where a job runs.
 
 Worker processes report through a pipe, not a Queue: a message this small is one atomic
 write, so a worker killed mid-send holds no lock the others then wait on, and the pipe leaves
@@ -120,6 +121,9 @@ def run_parallel(
                 leave=False,
                 bar_format="{desc}{postfix}",  # tqdm puts ", " before the postfix
             )
+        if kind == "validate":  # (done, of) validation episodes of the kept policy
+            bars[trial].set_postfix_str(f"validation episode {episode} of {steps}")
+            return
         what = f"step {steps}" if kind == "step" else f"done in {steps} steps"
         bars[trial].set_postfix_str(f"episode {episode + 1}, {what}")
         if kind == "episode":

@@ -126,7 +126,7 @@ def probe(
 
     from homing.experiment.build import build_experiment
     from homing.experiment.evaluate import checkpoint_path, learner_policy, run_episode
-    from homing.experiment.train import load_checkpoint
+    from homing.experiment.train import load_policy
     from homing.records import RunMeta, RunRecorder, episode_path
 
     p = params.evaluate
@@ -140,7 +140,7 @@ def probe(
         0,
         learn_sigma=False,
     )
-    load_checkpoint(checkpoint_path(trained.path, trial), x.agent, x.vision)
+    load_policy(checkpoint_path(trained.path, trial), x.agent, x.vision)
     root = log_dir or Path(tempfile.mkdtemp(prefix="homing-probe-"))
     recorded = {
         "run": {"name": trained.name, "fingerprint": trained.fingerprint},

@@ -19,6 +19,8 @@ from homing.sim.config import Pose2D, WorldConfig
 Pose = tuple[float, float, float]
 START_STREAM = 17
 """Second word of the start stream's seed, so it never coincides with the learner's stream."""
+VALIDATION_STREAM = 23
+"""Second word of the validation starts' seed (homing/experiment/keep.py)."""
 
 
 class StartsConfig(Strict):
@@ -65,6 +67,12 @@ class StartSampler:
             return self.fixed
         radius = c.radius0 + c.growth * arrivals if c.rule == "curriculum" else math.inf
         return self._free_pose(rng, radius)
+
+    def validation_poses(self, n: int, seed: int) -> list[Pose]:
+        """``n`` free poses away from home, as exploring starts are drawn, from their own
+        stream ``(seed, VALIDATION_STREAM)``: the same for every trial of a run."""
+        rng = np.random.default_rng([seed, VALIDATION_STREAM])
+        return [self._free_pose(rng, math.inf) for _ in range(n)]
 
     def _free_pose(self, rng: np.random.Generator, radius: float) -> Pose:
         from homing.sim.planner import clearance, near_any

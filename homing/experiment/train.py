@@ -23,7 +23,9 @@ import numpy as np
 from pydantic import Field
 
 from homing.errors import ENVIRONMENT, HomingError, Interrupted, write_failure
+from homing.experiment import keep
 from homing.experiment.config import ExecutorParams, LogParams, Variant
+from homing.experiment.keep import SelectParams
 from homing.experiment.parallel import JobFailed, run_parallel
 from homing.experiment.spec import RunSpec
 from homing.files import (
@@ -55,6 +57,12 @@ class TrialSpec(RunSpec):
     """The termination region (calibrate's near radius, heading): no start is drawn inside."""
     stage: str = "train"
     """The DVC stage that runs the trial: the one to re-run to resume it."""
+    select: SelectParams | None = None
+    """Which θ the trial keeps (None: its last)."""
+
+    @property
+    def validates(self) -> bool:
+        return self.select is not None and self.select.rule == "validation"
 
 
 @dataclass(frozen=True)
@@ -74,6 +82,7 @@ def prepare_trials(
     log: LogParams,
     *,
     stage: str,
+    select: SelectParams | None = None,
     **record: Any,
 ) -> tuple[list[TrialSpec], bool]:
     """One TrialSpec per seed of ``budget``, and whether ``out`` holds this run already.
@@ -92,6 +101,7 @@ def prepare_trials(
             episodes=budget.episodes,
             near=(near["radius_m"], near["heading_deg"]),
             stage=stage,
+            select=select,
             **fields,
         )
         for k, seed in enumerate(budget.seeds)
@@ -165,11 +175,20 @@ def _value(v: str) -> Any:
     return v
 
 
-def save_checkpoint(path: Path, agent, vision, rows: list[dict], next_episode: int) -> None:
+def save_checkpoint(
+    path: Path,
+    agent,
+    vision,
+    rows: list[dict],
+    next_episode: int,
+    kept: dict[str, np.ndarray] | None = None,
+) -> None:
     """The trial's whole state after ``next_episode`` episodes, written atomically: a kill or
-    a full disk leaves the previous checkpoint, never half of one."""
+    a full disk leaves the previous checkpoint, never half of one. ``kept``: the arrays of the
+    policy it keeps (homing/experiment/keep.py), under keys of ``keep.PREFIX``."""
     state = {f"agent/{k}": v for k, v in agent.state_dict().items()}
     state.update({f"vision/{k}": v for k, v in vision.state_dict().items()})
+    state.update(kept or {})
     state["next_episode"] = np.array(next_episode)
     state["rows"] = np.array(json.dumps(rows))
     with atomic_write(path, "wb") as f:
@@ -203,7 +222,7 @@ def read_checkpoint(path: Path, stage: str = "train") -> dict[str, np.ndarray]:
     other = [
         k
         for k in state
-        if k not in _CHECKPOINT_KEYS[:2] and k.split("/")[0] not in ("agent", "vision")
+        if k not in _CHECKPOINT_KEYS[:2] and k.split("/")[0] not in ("agent", "vision", "select")
     ]
     if other:
         raise bad(f"unexpected {other[0]}")
@@ -250,6 +269,27 @@ def load_checkpoint(path: Path, agent, vision, stage: str = "train") -> tuple[li
             fix=_restart(path, stage),
         ) from None
     return json.loads(str(state["rows"])), int(state["next_episode"])
+
+
+def kept_arrays(path: Path, stage: str = "train") -> dict[str, np.ndarray]:
+    """A checkpoint's arrays of the kept policy (``keep.PREFIX`` keys; none: its last θ)."""
+    return {k: v for k, v in read_checkpoint(path, stage).items() if k.startswith(keep.PREFIX)}
+
+
+def load_policy(path: Path, agent, vision, stage: str = "train") -> int:
+    """Restore a trained trial for evaluation: its learner and σ, with Q the policy it kept.
+    Returns the episode after which that Q stood."""
+    rows, done = load_checkpoint(path, agent, vision, stage)
+    kept = kept_arrays(path, stage)
+    if keep.KEPT not in kept:
+        return done
+    episode = int(kept[keep.KEPT])
+    try:
+        agent.set_q_weights(kept[keep.key(episode)])
+    except (KeyError, ValueError) as err:
+        fix = _restart(path, stage)
+        raise damaged(path, f"its kept policy is unusable ({err})", stage, fix=fix) from None
+    return episode
 
 
 def _check_logs(spec: TrialSpec, start: int) -> None:
@@ -345,8 +385,11 @@ def run_trial(
     tdir = trial_dir(spec.out, spec.trial)
     rows: list[dict] = []
     start = 0
+    kept: dict[str, np.ndarray] = {}  # the candidates for the kept policy so far
     if (tdir / CHECKPOINT).exists():  # a damaged one stops the trial: never a silent restart
         rows, start = load_checkpoint(tdir / CHECKPOINT, agent, vision, spec.stage)
+        kept = kept_arrays(tdir / CHECKPOINT, spec.stage)
+    candidates = keep.candidates(spec.episodes, spec.select) if spec.validates else []
     _check_logs(spec, start)
     tdir.mkdir(parents=True, exist_ok=True)
     for stale in [*logs_dir(spec.out, spec.trial).glob("*.part"), *tdir.glob("*.tmp")]:
@@ -401,11 +444,44 @@ def run_trial(
         # The table first: a kill between the two repeats this episode from the checkpoint
         # before it, and both files agree again; the other order left the table a row short.
         write_tsv(tdir / EPISODES_TSV, rows)
-        save_checkpoint(tdir / CHECKPOINT, agent, vision, rows, episode + 1)
+        if episode + 1 in candidates:
+            kept[keep.key(episode + 1)] = agent.q_weights()
+        save_checkpoint(tdir / CHECKPOINT, agent, vision, rows, episode + 1, kept)
         if progress:
             progress("episode", spec.trial, episode, stats.steps)
     env.close()
+    if spec.validates and keep.KEPT not in kept:
+        kept |= _validate(spec, kept, progress)
+        save_checkpoint(tdir / CHECKPOINT, agent, vision, rows, spec.episodes, kept)
     return rows
+
+
+def _validate(
+    spec: TrialSpec, kept: dict[str, np.ndarray], progress: Callable | None
+) -> dict[str, np.ndarray]:
+    """The kept policy's arrays: each candidate's greedy policy from the validation starts in a
+    frozen copy of the trained trial (its final checkpoint: centring and σ as they ended)."""
+    from homing.experiment.starts import StartSampler
+
+    assert spec.select is not None
+    p = spec.select
+    x = spec.experiment(spec.episodes, 0, learn_sigma=False)
+    load_checkpoint(trial_dir(spec.out, spec.trial) / CHECKPOINT, x.agent, x.vision, spec.stage)
+    sampler = StartSampler(spec.variant.starts, x.world, x.views, spec.near, spec.seed)
+    starts = sampler.validation_poses(p.starts, p.seed)
+    weights = {e: kept[keep.key(e)] for e in keep.candidates(spec.episodes, p)}
+    total = len(weights) * len(starts)
+
+    def report(done: int) -> None:
+        if progress:
+            progress("validate", spec.trial, done, total)
+
+    episode, successes = keep.validate(x, weights, starts, x.views, spec.near, report)
+    x.env.close()
+    return {
+        keep.KEPT: np.array(episode),
+        keep.SUCCESSES: np.array(sorted(successes.items()), dtype=np.int64),
+    }
 
 
 # ---- running several trials ------------------------------------------------------------
@@ -506,6 +582,8 @@ def finished_rows(spec: TrialSpec) -> list[dict] | None:
     tdir = trial_dir(spec.out, spec.trial)
     if episodes_done(tdir / CHECKPOINT, spec.stage) < spec.episodes:
         return None
+    if spec.validates and keep.KEPT not in kept_arrays(tdir / CHECKPOINT, spec.stage):
+        return None  # trained, not yet validated: the job validates it
     rows = json.loads(str(read_checkpoint(tdir / CHECKPOINT, spec.stage)["rows"]))
     _check_logs(spec, spec.episodes)
     with _what_was_writing():
@@ -598,10 +676,11 @@ def train(inputs: Inputs, out: Path) -> TrainResult:
     p = inputs.params.train
     variant = inputs.params.trained()
     budget = Budget(p.seeds, p.episodes, p.max_episode_steps)
-    # Not `workers`: how many processes run the trials is not part of the run (same bytes).
-    record = p.model_dump(exclude={"workers"})
+    # Not `workers`: how many processes run the trials is not part of the run (same bytes);
+    # nor `select` while a trial keeps its last θ, as every run did before it existed.
+    record = p.model_dump(exclude={"workers"} | ({"select"} if p.select.rule == "last" else set()))
     specs, resumed = prepare_trials(
-        inputs, variant, budget, out, p.log, stage="train", train=record
+        inputs, variant, budget, out, p.log, stage="train", select=p.select, train=record
     )
     per_trial = run_trials(specs, p.workers, f"train[{p.config}]", inputs.params.executor)
 

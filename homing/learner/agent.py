@@ -174,6 +174,29 @@ class SarsaLambda:
         """argmax_a Q(s, a) (lowest index on ties)."""
         return int(np.argmax(self.q_values(phi)))
 
+    def q_weights(self) -> np.ndarray:
+        """Q as weights on the raw φ and a constant, shape (|A|, n + 1): Q(s, ·) = W [φ, 1].
+
+        The centring mean is folded into the constant, so W keeps this Q however the mean
+        moves later (a policy kept from mid-run, homing/experiment/select.py)."""
+        n = self.config.n_features
+        w = self.theta[:, :n]
+        const = self.theta[:, n] if self.config.has_bias else np.zeros(len(w))
+        return np.column_stack([w, const - w @ self.centring.mean])
+
+    def set_q_weights(self, weights: np.ndarray) -> None:
+        """Make Q the one ``q_weights`` returned (under the present centring mean)."""
+        c = self.config
+        if weights.shape != (c.n_actions, c.n_features + 1):
+            want = (c.n_actions, c.n_features + 1)
+            raise ValueError(f"Q weights of shape {weights.shape}, not {want}")
+        w, const = weights[:, : c.n_features], weights[:, c.n_features]
+        if not c.has_bias and np.any(const):
+            raise ValueError("Q weights with a constant, for a learner without a bias feature")
+        self.theta[:, : c.n_features] = w
+        if c.has_bias:
+            self.theta[:, c.n_features] = const + w @ self.centring.mean
+
     # ---- the Fig. 3 loop -------------------------------------------------------------------
     def begin_episode(self, phi0: np.ndarray) -> StepOutput:
         """Reset the eligibility traces, fix α_ep and ε for the episode, sample a₀ from π."""
@@ -207,6 +230,8 @@ class SarsaLambda:
         else:
             a_next, probs, exploratory = self._choose(q_next)
             delta = td_error(reward, q_sa, float(q_next[a_next]), c.gamma, terminal=False)
+        if c.advantage_gap:  # advantage learning: the greedy action's lead over a_t counts too
+            delta -= c.advantage_gap * (float((self.theta @ x).max()) - q_sa)
         if c.traces == "dutch":
             q_old, self._q_old = self._q_old, 0.0 if terminated else float(q_next[a_next])
             true_online_update(

@@ -90,13 +90,20 @@ class SarsaConfig(Strict):
     """Ours, an option: W > 0 keeps ε at least ε₀ × the share of the last W episodes that did
     not reach home, so a trial that stops arriving explores again; 0: the schedule alone."""
 
+    advantage_gap: Annotated[float, Field(ge=0, lt=1)] = 0.0
+    """Ours, an option: β of advantage learning (Baird 1999; Bellemare et al. 2016, AAAI): the
+    TD error also subtracts β (max_b Q(s_t, b) − Q(s_t, a_t)), which widens the gap between the
+    greedy action's Q and the others', so small moves of θ flip fewer greedy actions; 0: the
+    Sarsa error of Fig. 3."""
+
     @model_serializer(mode="wrap")
     def _dump(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
         # Left out while off, so the records, fingerprints and checkpoints of runs without the
-        # option are those of runs before it existed.
+        # options are those of runs before they existed.
         data = handler(self)
-        if not self.epsilon_miss_window:
-            data.pop("epsilon_miss_window", None)
+        for option in ("epsilon_miss_window", "advantage_gap"):
+            if not getattr(self, option):
+                data.pop(option, None)
         return data
 
     @model_validator(mode="after")
