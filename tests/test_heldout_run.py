@@ -50,6 +50,14 @@ def evaluate_cmd(train: str, out: str, metrics: str) -> list[str]:
     ]
 
 
+def evaluated(project: Path, train: str, out: str) -> None:
+    """``pipeline/evaluate.py`` of the run in ``train`` into ``out`` (and ``out``.json)."""
+    proc = subprocess.run(
+        evaluate_cmd(train, out, f"{out}.json"), cwd=project, capture_output=True, text=True
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+
+
 def homing(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     exe = Path(sys.executable).with_name("homing")
     return subprocess.run([str(exe), *args], cwd=cwd, capture_output=True, text=True)
@@ -98,13 +106,7 @@ def test_the_metrics_carry_intervals_and_the_stability_of_each_trial(project):
 
 
 def test_any_run_directory_can_be_measured_and_the_same_run_gives_the_same_rows(project):
-    again = subprocess.run(
-        evaluate_cmd("data/train", "data/again", "data/again.json"),
-        cwd=project,
-        capture_output=True,
-        text=True,
-    )
-    assert again.returncode == 0, again.stderr[-2000:]
+    evaluated(project, "data/train", "data/again")
     d = project / "data"
     assert (d / "again/episodes.tsv").read_text() == (d / "evaluate/episodes.tsv").read_text()
     assert (d / "again/catchment.tsv").read_text() == (d / "evaluate/catchment.tsv").read_text()
@@ -221,13 +223,7 @@ def test_a_run_keeps_the_policy_that_validates_best_and_trains_the_same(project)
             assert int(z["select/kept"]) == max(e for e, n in successes if n == best)
             kept[k] = (int(z["select/kept"]), successes.copy())
 
-    again = subprocess.run(
-        evaluate_cmd("data/keep", "data/keep_ev", "data/keep_ev.json"),
-        cwd=project,
-        capture_output=True,
-        text=True,
-    )
-    assert again.returncode == 0, again.stderr[-2000:]
+    evaluated(project, "data/keep", "data/keep_ev")
     plain_rows = read_tsv(d / "evaluate/episodes.tsv")
     kept_rows = read_tsv(d / "keep_ev/episodes.tsv")
     for k, (episode, _) in kept.items():  # a trial that kept its last Q is measured as before
