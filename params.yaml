@@ -105,9 +105,9 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   epsilon_miss_window: 0           # ours, an option: W > 0 keeps epsilon >= epsilon0 x the share of
                                    #   the last W episodes that missed home (0: off; docs/notebook.md,
                                    #   2026-12-17: epsilon that rises when arrivals stop)
-  advantage_gap: 0.0               # ours, an option: beta of advantage learning (Baird 1999; Bellemare
-                                   #   et al. 2016): delta -= beta (max_b Q(s, b) - Q(s, a)); 0: off
-                                   #   (docs/notebook.md, 2026-12-17: advantage learning)
+  advantage_gap: 0.5               # ours: beta of advantage learning (Baird 1999; Bellemare et al. 2016):
+                                   #   delta -= beta (max_b Q(s, b) - Q(s, a)); 0: Fig. 3's Sarsa error
+                                   #   (docs/notebook.md, 2026-12-17: advantage learning on sixteen seeds)
   schedule_clock: arrivals         # ours: eps and alpha fall with the episodes that reached home (the
                                    #   paper's 'episodes': "through episodes", section V-B); over 16 seeds
                                    #   no trial is left unlearned (docs/notebook.md, 2026-12-16: the
@@ -155,7 +155,7 @@ paper:                             # the paper exactly as written (overrides of 
   features: {parts: 1}             # section IV-K: the whole image's histograms
   agent: {gamma: 1.0, lambda: 0.8, alpha0: 0.0001, temperature: 1.0, traces: accumulating,
           update: paper, theta_init: 1.0, centring: false, pessimistic_init: false,
-          schedule_clock: episodes}
+          schedule_clock: episodes, advantage_gap: 0.0}
   reward: {shaping: true, potential: false, delta_weight: 1.0, position_weight: 1.0, punishment: -5.0,
            stall_cost: 0.0}
   termination: {rule: min_channel_view, psi_prime_from_psi: 1.1764706,  # psi'/psi = 2/1.7 as in section V-A
@@ -243,7 +243,7 @@ study:                             # ours against its variants, ranked (homing/e
     no_stall_cost: {reward: {stall_cost: 0.0}}
     fixed_start: {starts: {rule: fixed}}                       # section V: every episode from the training start
     episodes_clock: {agent: {schedule_clock: episodes}}        # section V-B: schedules by the episode number
-    advantage_learning: {agent: {advantage_gap: 0.5}}          # Baird 1999; Bellemare et al. 2016
+    no_advantage: {agent: {advantage_gap: 0.0}}                # Fig. 3's TD error, no advantage learning
   sweeps:                          # the paper's future work (section VII): a variant per value
     lambda: {key: agent.lambda, values: [0.0, 0.5, 0.8, 0.95]}   # lambda_0 ... (ours: 0.9)
     m: {key: termination.views, values: {"3": [1, 3, 5], "5": [1, 2, 3, 4, 5]}}  # views within
@@ -294,6 +294,8 @@ analyze:
   compare:                         # other runs on the yardstick: label (<= 64 characters) -> their evaluate metrics JSON
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15: data/metrics/seeds8_15_yardstick.json
+    ours without advantage learning (β 0), seeds 0-7: data/metrics/no_advantage_yardstick.json
+    ours without advantage learning, seeds 8-15: data/metrics/no_advantage_seeds8_15_yardstick.json
     ours with ε at its floor after 90 arrivals, seeds 0-7: data/metrics/epsilon_90_arrivals_yardstick.json
     ours with ε at its floor after 90 arrivals, seeds 8-15: data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json
     ours with ε at its floor after 25 arrivals, seeds 0-7: data/metrics/epsilon_25_arrivals_yardstick.json
@@ -307,6 +309,7 @@ analyze:
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the same seed sets in one order
     ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
+    without advantage learning (β 0), seeds 0-15: [data/metrics/no_advantage_yardstick.json, data/metrics/no_advantage_seeds8_15_yardstick.json]
     ε at its floor after 90 arrivals, seeds 0-15: [data/metrics/epsilon_90_arrivals_yardstick.json, data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json]
     ε at its floor after 25 arrivals, seeds 0-15: [data/metrics/epsilon_25_arrivals_yardstick.json, data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json]
     the episodes clock (ε after 90 episodes), seeds 0-15: [data/metrics/episodes_clock_yardstick.json, data/metrics/episodes_clock_seeds8_15_yardstick.json]
