@@ -296,24 +296,24 @@ analyze:
     ours, seeds 8-15: data/metrics/seeds8_15_yardstick.json
     ours without advantage learning (β 0), seeds 0-7: data/metrics/no_advantage_yardstick.json
     ours without advantage learning, seeds 8-15: data/metrics/no_advantage_seeds8_15_yardstick.json
-    ours with ε at its floor after 90 arrivals, seeds 0-7: data/metrics/epsilon_90_arrivals_yardstick.json
-    ours with ε at its floor after 90 arrivals, seeds 8-15: data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json
-    ours with ε at its floor after 25 arrivals, seeds 0-7: data/metrics/epsilon_25_arrivals_yardstick.json
-    ours with ε at its floor after 25 arrivals, seeds 8-15: data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json
-    ours on the episodes clock (section V-B), seeds 0-7: data/metrics/episodes_clock_yardstick.json  # ε: 90 episodes
-    ours on the episodes clock, seeds 8-15: data/metrics/episodes_clock_seeds8_15_yardstick.json
-    ours with eq. 13's accumulating traces, on the episodes clock: data/metrics/accumulating_yardstick.json
-    ours on three image strips (features.parts 3), seeds 0-7: data/metrics/strips_yardstick.json
-    ours on three image strips, seeds 8-15: data/metrics/strips_seeds8_15_yardstick.json
+    ours with ε at its floor after 90 arrivals (β 0), seeds 0-7: data/metrics/epsilon_90_arrivals_yardstick.json
+    ours with ε at its floor after 90 arrivals (β 0), seeds 8-15: data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json
+    ours with ε at its floor after 25 arrivals (β 0), seeds 0-7: data/metrics/epsilon_25_arrivals_yardstick.json
+    ours with ε at its floor after 25 arrivals (β 0), seeds 8-15: data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json
+    ours on the episodes clock (section V-B) (β 0), seeds 0-7: data/metrics/episodes_clock_yardstick.json  # ε: 90 episodes
+    ours on the episodes clock (β 0), seeds 8-15: data/metrics/episodes_clock_seeds8_15_yardstick.json
+    ours with eq. 13's traces, on the episodes clock (β 0): data/metrics/accumulating_yardstick.json
+    ours on three image strips (features.parts 3) (β 0), seeds 0-7: data/metrics/strips_yardstick.json
+    ours on three image strips (β 0), seeds 8-15: data/metrics/strips_seeds8_15_yardstick.json
   pooled:                          # one configuration's seed sets pooled (data/metrics/pooled.json):
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the same seed sets in one order
     ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
     without advantage learning (β 0), seeds 0-15: [data/metrics/no_advantage_yardstick.json, data/metrics/no_advantage_seeds8_15_yardstick.json]
-    ε at its floor after 90 arrivals, seeds 0-15: [data/metrics/epsilon_90_arrivals_yardstick.json, data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json]
-    ε at its floor after 25 arrivals, seeds 0-15: [data/metrics/epsilon_25_arrivals_yardstick.json, data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json]
-    the episodes clock (ε after 90 episodes), seeds 0-15: [data/metrics/episodes_clock_yardstick.json, data/metrics/episodes_clock_seeds8_15_yardstick.json]
-    three image strips (features.parts 3), seeds 0-15: [data/metrics/strips_yardstick.json, data/metrics/strips_seeds8_15_yardstick.json]
+    ε at its floor after 90 arrivals (β 0), seeds 0-15: [data/metrics/epsilon_90_arrivals_yardstick.json, data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json]
+    ε at its floor after 25 arrivals (β 0), seeds 0-15: [data/metrics/epsilon_25_arrivals_yardstick.json, data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json]
+    the episodes clock (ε after 90 episodes) (β 0), seeds 0-15: [data/metrics/episodes_clock_yardstick.json, data/metrics/episodes_clock_seeds8_15_yardstick.json]
+    three image strips (features.parts 3) (β 0), seeds 0-15: [data/metrics/strips_yardstick.json, data/metrics/strips_seeds8_15_yardstick.json]
   compare_baselines:               # other runs of the deep baselines: label -> their baselines metrics JSON
     long run: data/metrics/baselines_85k.json   # 3 seeds x 85,221 env steps (README, "Deep-RL baselines")
 
