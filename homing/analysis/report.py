@@ -59,7 +59,8 @@ def _short(value: float | None, target: float, pct: bool = True) -> str:
     gap = target - value
     if gap <= 1e-12:
         return "yes"
-    return f"**no**: short by {100 * gap:.0f} points" if pct else f"**no**: short by {gap:.2f}"
+    # One decimal: a share just under its target must not read "short by 0 points".
+    return f"**no**: short by {100 * gap:.1f} points" if pct else f"**no**: short by {gap:.2f}"
 
 
 def _possible(train: dict, w: int) -> str:
@@ -225,7 +226,7 @@ def _yardstick_targets(
         if value is None:
             missed.append(f"{what} not measured")
         elif value < target:
-            missed.append(f"{what} short by {100 * (target - value):.0f} points")
+            missed.append(f"{what} short by {100 * (target - value):.1f} points")
     both = "yes" if not missed else "**no**: " + ", ".join(missed)
     bar = (
         f" (the JDM-bar's steepest descent on calibrate's map: {_pct(descent['share'])} of its poses "
