@@ -294,6 +294,7 @@ analyze:
   compare:                         # other runs on the yardstick: label (<= 64 characters) -> their evaluate metrics JSON
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15: data/metrics/seeds8_15_yardstick.json
+    ours with the policy kept on validation starts, seeds 0-7: data/metrics/kept_policy_yardstick.json  # train.select
     ours without advantage learning (β 0), seeds 0-7: data/metrics/no_advantage_yardstick.json
     ours without advantage learning, seeds 8-15: data/metrics/no_advantage_seeds8_15_yardstick.json
     ours with ε at its floor after 90 arrivals (β 0), seeds 0-7: data/metrics/epsilon_90_arrivals_yardstick.json
