@@ -256,7 +256,13 @@ def episodes_done(path: Path, stage: str = "train") -> int:
 
 def load_checkpoint(path: Path, agent, vision, stage: str = "train") -> tuple[list[dict], int]:
     """Restore ``agent`` and ``vision`` from a checkpoint; returns (metrics rows, next episode)."""
-    state = read_checkpoint(path, stage)
+    return _restore(read_checkpoint(path, stage), path, agent, vision, stage)
+
+
+def _restore(
+    state: dict[str, np.ndarray], path: Path, agent, vision, stage: str
+) -> tuple[list[dict], int]:
+    """``load_checkpoint`` of a checkpoint's arrays already read (``path`` names it in errors)."""
     try:
         agent.load_state_dict({k[6:]: v for k, v in state.items() if k.startswith("agent/")})
         vision.load_state_dict({k[7:]: v for k, v in state.items() if k.startswith("vision/")})
@@ -271,16 +277,17 @@ def load_checkpoint(path: Path, agent, vision, stage: str = "train") -> tuple[li
     return json.loads(str(state["rows"])), int(state["next_episode"])
 
 
-def kept_arrays(path: Path, stage: str = "train") -> dict[str, np.ndarray]:
+def kept_arrays(state: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """A checkpoint's arrays of the kept policy (``keep.PREFIX`` keys; none: its last θ)."""
-    return {k: v for k, v in read_checkpoint(path, stage).items() if k.startswith(keep.PREFIX)}
+    return {k: v for k, v in state.items() if k.startswith(keep.PREFIX)}
 
 
 def load_policy(path: Path, agent, vision, stage: str = "train") -> int:
     """Restore a trained trial for evaluation: its learner and σ, with Q the policy it kept.
     Returns the episode after which that Q stood."""
-    rows, done = load_checkpoint(path, agent, vision, stage)
-    kept = kept_arrays(path, stage)
+    state = read_checkpoint(path, stage)
+    _, done = _restore(state, path, agent, vision, stage)
+    kept = kept_arrays(state)
     if keep.KEPT not in kept:
         return done
     episode = int(kept[keep.KEPT])
@@ -387,9 +394,10 @@ def run_trial(
     start = 0
     kept: dict[str, np.ndarray] = {}  # the candidates for the kept policy so far
     if (tdir / CHECKPOINT).exists():  # a damaged one stops the trial: never a silent restart
-        rows, start = load_checkpoint(tdir / CHECKPOINT, agent, vision, spec.stage)
-        kept = kept_arrays(tdir / CHECKPOINT, spec.stage)
-    candidates = keep.candidates(spec.episodes, spec.select) if spec.validates else []
+        state = read_checkpoint(tdir / CHECKPOINT, spec.stage)
+        rows, start = _restore(state, tdir / CHECKPOINT, agent, vision, spec.stage)
+        kept = kept_arrays(state)
+    candidates = keep.candidates(spec.episodes, spec.select) if spec.select else []
     _check_logs(spec, start)
     tdir.mkdir(parents=True, exist_ok=True)
     for stale in [*logs_dir(spec.out, spec.trial).glob("*.part"), *tdir.glob("*.tmp")]:
@@ -582,9 +590,10 @@ def finished_rows(spec: TrialSpec) -> list[dict] | None:
     tdir = trial_dir(spec.out, spec.trial)
     if episodes_done(tdir / CHECKPOINT, spec.stage) < spec.episodes:
         return None
-    if spec.validates and keep.KEPT not in kept_arrays(tdir / CHECKPOINT, spec.stage):
+    state = read_checkpoint(tdir / CHECKPOINT, spec.stage)
+    if spec.validates and keep.KEPT not in state:
         return None  # trained, not yet validated: the job validates it
-    rows = json.loads(str(read_checkpoint(tdir / CHECKPOINT, spec.stage)["rows"]))
+    rows = json.loads(str(state["rows"]))
     _check_logs(spec, spec.episodes)
     with _what_was_writing():
         _rewrite_tsv(tdir / EPISODES_TSV, rows)
