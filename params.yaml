@@ -170,10 +170,10 @@ train:                             # section V: 8 trials x 500 episodes from the
   workers: 2                       # trials run in this many processes at once
   log: {jpeg_quality: 75, phi_dtype: float16}
   select:                          # which θ a trial keeps for evaluation (homing/experiment/keep.py)
-    rule: last                     # last: θ after its last episode (the paper) | validation (ours, an
-                                   #   option): of Q after every 10th of the last 100 episodes, the one
-                                   #   whose greedy policy gets home from most validation starts
-                                   #   (docs/notebook.md, 2026-12-17: a policy kept on validation starts)
+    rule: validation               # ours: of Q after every 10th of the last 100 episodes, the one whose
+                                   #   greedy policy gets home from most validation starts | last: θ after
+                                   #   its last episode (the paper: set it with train.config paper)
+                                   #   (docs/notebook.md, 2026-12-17: the kept policy on sixteen seeds)
     every: 10
     last: 100
     starts: 24                     # validation starts: free poses drawn as the exploring starts are,
@@ -292,9 +292,11 @@ analyze:
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
   animation_frames: 64             # about this many frames in all (2.6 MB for the committed run; docs/notebook.md)
   compare:                         # other runs on the yardstick: label (<= 64 characters) -> their evaluate metrics JSON
+                                   #   (rows marked β 0 ran before advantage learning and keep their last θ)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15: data/metrics/seeds8_15_yardstick.json
-    ours with the policy kept on validation starts, seeds 0-7: data/metrics/kept_policy_yardstick.json  # train.select
+    ours keeping its last θ (train.select rule last), seeds 0-7: data/metrics/last_policy_yardstick.json
+    ours keeping its last θ, seeds 8-15: data/metrics/last_policy_seeds8_15_yardstick.json
     ours without advantage learning (β 0), seeds 0-7: data/metrics/no_advantage_yardstick.json
     ours without advantage learning, seeds 8-15: data/metrics/no_advantage_seeds8_15_yardstick.json
     ours with ε at its floor after 90 arrivals (β 0), seeds 0-7: data/metrics/epsilon_90_arrivals_yardstick.json
@@ -310,6 +312,7 @@ analyze:
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the same seed sets in one order
     ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
+    keeping the last θ, seeds 0-15: [data/metrics/last_policy_yardstick.json, data/metrics/last_policy_seeds8_15_yardstick.json]
     without advantage learning (β 0), seeds 0-15: [data/metrics/no_advantage_yardstick.json, data/metrics/no_advantage_seeds8_15_yardstick.json]
     ε at its floor after 90 arrivals (β 0), seeds 0-15: [data/metrics/epsilon_90_arrivals_yardstick.json, data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json]
     ε at its floor after 25 arrivals (β 0), seeds 0-15: [data/metrics/epsilon_25_arrivals_yardstick.json, data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json]
