@@ -174,6 +174,9 @@ train:                             # section V: 8 trials x 500 episodes from the
                                    #   greedy policy gets home from most validation starts | last: θ after
                                    #   its last episode (the paper: set it with train.config paper)
                                    #   (docs/notebook.md, 2026-12-17: the kept policy on sixteen seeds)
+    rank: arrivals_then_steps      # ours: of the candidates with most arrivals, the one with fewest
+                                   #   steps over the validation episodes | arrivals: the latest of them
+                                   #   (docs/notebook.md, 2026-12-17: the kept policy ranked by steps)
     every: 10
     last: 100
     starts: 24                     # validation starts: free poses drawn as the exploring starts are,

@@ -186,6 +186,7 @@ def test_a_run_keeps_the_policy_that_validates_best_and_trains_the_same(project)
     params = yaml.safe_load((project / "params.yaml").read_text())
     params["train"]["select"] = {
         "rule": "validation",
+        "rank": "arrivals",
         "every": 1,
         "last": 2,
         "starts": 2,
@@ -221,6 +222,7 @@ def test_a_run_keeps_the_policy_that_validates_best_and_trains_the_same(project)
             assert successes[:, 0].tolist() == [2, 3] and set(successes[:, 1]) <= {0, 1, 2}
             best = successes[:, 1].max()
             assert int(z["select/kept"]) == max(e for e, n in successes if n == best)
+            assert z["select/steps"][:, 0].tolist() == [2, 3] and "select/rank" not in z.files
             kept[k] = (int(z["select/kept"]), successes.copy())
 
     evaluated(project, "data/keep", "data/keep_ev")
@@ -241,3 +243,22 @@ def test_a_run_keeps_the_policy_that_validates_best_and_trains_the_same(project)
     with np.load(ckpt) as z:
         assert int(z["select/kept"]) == kept[1][0]
         assert np.array_equal(z["select/successes"], kept[1][1])
+
+    # Another rank validates the trained trials again and trains nothing: no log is rewritten.
+    logs = sorted((d / "keep/logs").rglob("*.mcap"))
+    written = {f: f.stat().st_mtime_ns for f in logs}
+    params["train"]["select"]["rank"] = "arrivals_then_steps"
+    (project / "params_keep.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    proc = subprocess.run(cmd, cwd=project, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert {f: f.stat().st_mtime_ns for f in sorted((d / "keep/logs").rglob("*.mcap"))} == written
+    for k in (0, 1):
+        with np.load(d / f"keep/trials/trial_{k:02d}/checkpoint.npz") as z:
+            assert str(z["select/rank"]) == "arrivals_then_steps"
+            assert np.array_equal(z["select/successes"], kept[k][1])
+            arrivals = dict(z["select/successes"].tolist())
+            steps = dict(z["select/steps"].tolist())
+            best = max(arrivals.values())
+            fewest = min(steps[e] for e, n in arrivals.items() if n == best)
+            ranked = max(e for e, n in arrivals.items() if n == best and steps[e] == fewest)
+            assert int(z["select/kept"]) == ranked

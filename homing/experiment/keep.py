@@ -5,9 +5,11 @@ A trial's greedy policy churns: ten episodes apart, its share of held-out starts
 points on average (docs/notebook.md, 2026-12-17: the final policy churns). With ``rule:
 validation`` the trial saves Q as it stands after each of its last episodes (every ``every``-th
 of the last ``last``), then runs each one's greedy policy, frozen, from ``starts`` poses of its
-own seed, drawn apart from the yardstick's, and keeps the one that gets home most often (the
-latest of equals). The training itself is untouched: its episodes, logs and final θ are the
-same bytes whichever rule is set.
+own seed, drawn apart from the yardstick's, and keeps the one that gets home most often;
+among equals, the latest (``rank: arrivals``) or the one that took fewest steps over the
+validation episodes (``rank: arrivals_then_steps``). The training itself is untouched: its
+episodes, logs and final θ are the same bytes whichever rule is set, and a trial validated
+under another rank is validated again, not trained again.
 """
 
 from __future__ import annotations
@@ -26,10 +28,17 @@ if TYPE_CHECKING:
 
 PREFIX = "select/"
 """Checkpoint keys of the kept policy: ``select/q/EEEE``, Q after episode EEEE (the agent's
-``q_weights``), per candidate; once validated, ``select/kept`` and ``select/successes``."""
+``q_weights``), per candidate; once validated, ``select/kept``, ``select/successes``,
+``select/steps`` and, unless 'arrivals', ``select/rank``."""
 KEPT = PREFIX + "kept"
 SUCCESSES = PREFIX + "successes"
 """(episode, arrivals home) per candidate, in the order of the episodes."""
+STEPS = PREFIX + "steps"
+"""(episode, steps over every validation episode) per candidate; a time-out counts its limit."""
+RANK = PREFIX + "rank"
+"""The rank the kept policy was chosen by (absent: 'arrivals', which came first)."""
+
+Rank = Literal["arrivals", "arrivals_then_steps"]
 
 
 class SelectParams(Strict):
@@ -38,6 +47,9 @@ class SelectParams(Strict):
     rule: Literal["last", "validation"]
     """'last': θ after the last episode (the paper). 'validation': the candidate whose greedy
     policy gets home from most validation starts."""
+    rank: Rank
+    """Which of the candidates with most arrivals: the latest ('arrivals'), or the one with
+    fewest steps over the validation episodes ('arrivals_then_steps': shorter paths home)."""
     every: Annotated[int, Field(ge=1)]
     """Candidates: Q after every ``every``-th episode of the last ``last``, the last among them."""
     last: Annotated[int, Field(ge=1)]
@@ -59,6 +71,27 @@ def key(episode: int) -> str:
     return f"{PREFIX}q/{episode:04d}"
 
 
+def choose(successes: dict[int, int], steps: dict[int, int], rank: Rank) -> int:
+    """The kept candidate: most arrivals home; among equals, by ``rank``, the latest
+    ('arrivals') or the fewest steps, then the latest ('arrivals_then_steps')."""
+    if rank == "arrivals":
+        return max(successes, key=lambda e: (successes[e], e))
+    return max(successes, key=lambda e: (successes[e], -steps[e], e))
+
+
+def validated(state: dict[str, np.ndarray], p: SelectParams) -> bool:
+    """Whether a checkpoint's kept policy was chosen as ``p`` asks (its rank too)."""
+    if KEPT not in state:
+        return False
+    rank = str(state[RANK]) if RANK in state else "arrivals"
+    return rank == p.rank and (p.rank == "arrivals" or STEPS in state)
+
+
+def unvalidated(state: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """A checkpoint's candidates alone, without the outcome of an earlier validation."""
+    return {k: v for k, v in state.items() if k.startswith(PREFIX + "q/")}
+
+
 def validate(
     x: Experiment,
     weights: dict[int, np.ndarray],
@@ -66,20 +99,20 @@ def validate(
     views: list[Pose2D],
     near: tuple[float, float],
     progress: Callable[[int], None] = lambda done: None,
-) -> tuple[int, dict[int, int]]:
+) -> tuple[dict[int, int], dict[int, int]]:
     """Each candidate's greedy policy from every start, frozen (centring and σ stay); returns
-    the kept episode and every candidate's arrivals home (terminated inside the home region:
-    within ``near``'s radius and heading of a stored view)."""
+    every candidate's arrivals home (terminated inside the home region: within ``near``'s
+    radius and heading of a stored view) and its steps over all the starts."""
     from homing.experiment.evaluate import Greedy, at_home, run_episode
 
-    successes, done = {}, 0
+    successes, steps, done = {}, {}, 0
     for episode, w in sorted(weights.items()):
         x.agent.set_q_weights(w)
-        successes[episode] = 0
+        successes[episode] = steps[episode] = 0
         for pose in starts:
             o = run_episode(x, pose, Greedy(x.agent))
             successes[episode] += int(o.terminated and at_home(views, o.poses[-1], *near))
+            steps[episode] += o.steps
             done += 1
             progress(done)
-    best = max(successes.values())
-    return max(e for e, n in successes.items() if n == best), successes
+    return successes, steps

@@ -458,8 +458,8 @@ def run_trial(
         if progress:
             progress("episode", spec.trial, episode, stats.steps)
     env.close()
-    if spec.validates and keep.KEPT not in kept:
-        kept |= _validate(spec, kept, progress)
+    if spec.validates and not keep.validated(kept, spec.select):
+        kept = keep.unvalidated(kept) | _validate(spec, kept, progress)
         save_checkpoint(tdir / CHECKPOINT, agent, vision, rows, spec.episodes, kept)
     return rows
 
@@ -484,12 +484,16 @@ def _validate(
         if progress:
             progress("validate", spec.trial, done, total)
 
-    episode, successes = keep.validate(x, weights, starts, x.views, spec.near, report)
+    successes, steps = keep.validate(x, weights, starts, x.views, spec.near, report)
     x.env.close()
-    return {
-        keep.KEPT: np.array(episode),
+    arrays = {
+        keep.KEPT: np.array(keep.choose(successes, steps, p.rank)),
         keep.SUCCESSES: np.array(sorted(successes.items()), dtype=np.int64),
+        keep.STEPS: np.array(sorted(steps.items()), dtype=np.int64),
     }
+    if p.rank != "arrivals":  # a checkpoint without it was ranked by arrivals
+        arrays[keep.RANK] = np.array(p.rank)
+    return arrays
 
 
 # ---- running several trials ------------------------------------------------------------
@@ -591,8 +595,8 @@ def finished_rows(spec: TrialSpec) -> list[dict] | None:
     if episodes_done(tdir / CHECKPOINT, spec.stage) < spec.episodes:
         return None
     state = read_checkpoint(tdir / CHECKPOINT, spec.stage)
-    if spec.validates and keep.KEPT not in state:
-        return None  # trained, not yet validated: the job validates it
+    if spec.validates and not keep.validated(state, spec.select):
+        return None  # trained, not yet validated (or under another rank): the job validates it
     rows = json.loads(str(state["rows"]))
     _check_logs(spec, spec.episodes)
     with _what_was_writing():
@@ -686,8 +690,10 @@ def train(inputs: Inputs, out: Path) -> TrainResult:
     variant = inputs.params.trained()
     budget = Budget(p.seeds, p.episodes, p.max_episode_steps)
     # Not `workers`: how many processes run the trials is not part of the run (same bytes);
-    # nor `select` while a trial keeps its last θ, as every run did before it existed.
-    record = p.model_dump(exclude={"workers"} | ({"select"} if p.select.rule == "last" else set()))
+    # nor `select` while a trial keeps its last θ, as every run did before it existed, nor
+    # its rank, which trains nothing (a finished trial is validated again under a new one).
+    exclude = {"workers": True, "select": True if p.select.rule == "last" else {"rank"}}
+    record = p.model_dump(exclude=exclude)
     specs, resumed = prepare_trials(
         inputs, variant, budget, out, p.log, stage="train", select=p.select, train=record
     )
