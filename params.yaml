@@ -297,7 +297,8 @@ analyze:
   compare:                         # other runs on the yardstick: label (<= 64 characters) -> their evaluate metrics JSON
                                    #   (rows marked β 0 ran before advantage learning and keep their last θ)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
-    ours, seeds 8-15: data/metrics/seeds8_15_yardstick.json
+    ours ranking its kept Q by arrivals alone, seeds 0-7: data/metrics/ranked_by_arrivals_yardstick.json
+    ours ranking its kept Q by arrivals alone, seeds 8-15: data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json
     ours keeping its last θ (train.select rule last), seeds 0-7: data/metrics/last_policy_yardstick.json
     ours keeping its last θ, seeds 8-15: data/metrics/last_policy_seeds8_15_yardstick.json
     ours without advantage learning (β 0), seeds 0-7: data/metrics/no_advantage_yardstick.json
@@ -314,7 +315,8 @@ analyze:
   pooled:                          # one configuration's seed sets pooled (data/metrics/pooled.json):
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the same seed sets in one order
-    ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
+                                   #   (ours' rank by steps is measured on seeds 0-7 only so far)
+    the kept Q ranked by arrivals alone, seeds 0-15: [data/metrics/ranked_by_arrivals_yardstick.json, data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json]
     keeping the last θ, seeds 0-15: [data/metrics/last_policy_yardstick.json, data/metrics/last_policy_seeds8_15_yardstick.json]
     without advantage learning (β 0), seeds 0-15: [data/metrics/no_advantage_yardstick.json, data/metrics/no_advantage_seeds8_15_yardstick.json]
     ε at its floor after 90 arrivals (β 0), seeds 0-15: [data/metrics/epsilon_90_arrivals_yardstick.json, data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json]
