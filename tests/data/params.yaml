@@ -150,7 +150,7 @@ train:                             # section V: 8 trials x 500 episodes from the
   max_episode_steps: 300           # ours: step limit per training episode (about 5x the shortest path)
   workers: 2                       # trials run in this many processes at once
   log: {jpeg_quality: 75, phi_dtype: float16}
-  select: {rule: last, every: 10, last: 100, starts: 24, seed: 4242}
+  select: {rule: last, rank: arrivals_then_steps, every: 10, last: 100, starts: 24, seed: 4242}
 
 heldout:                           # ours: the yardstick every run is measured on (data/heldout/)
   seed: 2008                       # its own seed: no train, study or evaluate setting moves a start
