@@ -76,7 +76,12 @@ def project(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp("project")
     copy_project(root)
     params = yaml.safe_load((root / "params.yaml").read_text())
-    (root / "params.yaml").write_text(yaml.safe_dump(merge(params, TINY), sort_keys=False))
+    tiny = merge(params, TINY)
+    # The stage's own trials pooled with another run's eight (analyze.pooled), whichever runs
+    # the project itself pools: the last seed set of its first pooled configuration.
+    other = next(iter(params["analyze"]["pooled"].values()))[-1]
+    tiny["analyze"]["pooled"] = {"ours with another run": ["data/metrics/evaluate.json", other]}
+    (root / "params.yaml").write_text(yaml.safe_dump(tiny, sort_keys=False))
     listed = [
         *params["analyze"]["compare"].values(),
         *params["analyze"]["compare_baselines"].values(),
@@ -157,7 +162,7 @@ def test_every_stage_writes_outputs_that_make_sense(project):
     assert "| ppo_mlp, long run |" in report  # its sample-efficiency row
     # the stage's two trials pooled with another run's eight (analyze.pooled)
     pooled = json.loads((d / "metrics/pooled.json").read_text())
-    first = next(iter(pooled.values()))
+    first = pooled["ours with another run"]
     assert (first["runs"], first["trials"]) == (2, 2 + 8) and "## Seed sets pooled" in report
     # Reproducible: nothing changed, nothing reruns.
     again = dvc("status", cwd=project)
