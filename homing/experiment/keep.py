@@ -30,6 +30,7 @@ PREFIX = "select/"
 """Checkpoint keys of the kept policy: ``select/q/EEEE``, Q after episode EEEE (the agent's
 ``q_weights``), per candidate; once validated, ``select/kept``, ``select/successes``,
 ``select/steps`` and, unless 'arrivals', ``select/rank``."""
+CANDIDATE = PREFIX + "q/"
 KEPT = PREFIX + "kept"
 SUCCESSES = PREFIX + "successes"
 """(episode, arrivals home) per candidate, in the order of the episodes."""
@@ -68,7 +69,7 @@ def candidates(episodes: int, p: SelectParams) -> list[int]:
 
 
 def key(episode: int) -> str:
-    return f"{PREFIX}q/{episode:04d}"
+    return f"{CANDIDATE}{episode:04d}"
 
 
 def choose(successes: dict[int, int], steps: dict[int, int], rank: Rank) -> int:
@@ -81,15 +82,12 @@ def choose(successes: dict[int, int], steps: dict[int, int], rank: Rank) -> int:
 
 def validated(state: dict[str, np.ndarray], p: SelectParams) -> bool:
     """Whether a checkpoint's kept policy was chosen as ``p`` asks (its rank too)."""
-    if KEPT not in state:
-        return False
-    rank = str(state[RANK]) if RANK in state else "arrivals"
-    return rank == p.rank and (p.rank == "arrivals" or STEPS in state)
+    return KEPT in state and str(state.get(RANK, "arrivals")) == p.rank
 
 
 def unvalidated(state: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """A checkpoint's candidates alone, without the outcome of an earlier validation."""
-    return {k: v for k, v in state.items() if k.startswith(PREFIX + "q/")}
+    return {k: v for k, v in state.items() if k.startswith(CANDIDATE)}
 
 
 def validate(
