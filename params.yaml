@@ -297,6 +297,7 @@ analyze:
   compare:                         # other runs on the yardstick: label (<= 64 characters) -> their evaluate metrics JSON
                                    #   (rows marked β 0 ran before advantage learning and keep their last θ)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
+    ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
     ours ranking its kept Q by arrivals alone, seeds 0-7: data/metrics/ranked_by_arrivals_yardstick.json
     ours ranking its kept Q by arrivals alone, seeds 8-15: data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json
     ours keeping its last θ (train.select rule last), seeds 0-7: data/metrics/last_policy_yardstick.json
@@ -315,7 +316,7 @@ analyze:
   pooled:                          # one configuration's seed sets pooled (data/metrics/pooled.json):
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the same seed sets in one order
-                                   #   (ours' rank by steps is measured on seeds 0-7 only so far)
+    ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
     the kept Q ranked by arrivals alone, seeds 0-15: [data/metrics/ranked_by_arrivals_yardstick.json, data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json]
     keeping the last θ, seeds 0-15: [data/metrics/last_policy_yardstick.json, data/metrics/last_policy_seeds8_15_yardstick.json]
     without advantage learning (β 0), seeds 0-15: [data/metrics/no_advantage_yardstick.json, data/metrics/no_advantage_seeds8_15_yardstick.json]
