@@ -80,7 +80,8 @@ calibrate:                         # ours: how psi and psi' are measured (the pa
   turn_step_deg: 5.0               # full turn on the spot at each stored view (Fig. 1)
   near_radius: 0.15                # a pose farther than this or near_heading_deg from every
   near_heading_deg: 30.0           #   stored view must never terminate
-  psi_margin: 0.8                  # psi = margin * lowest statistic over the far poses
+  psi_margin: 0.8                  # psi = margin * lowest statistic over the far poses (0.9 measured:
+                                   #   docs/notebook.md, 2026-12-17: psi at 0.9 of the far poses' lowest)
   monotone_tolerance: 0.002        # psi': JDM-bar may dip this much and still count as rising
   view_subsets: [[1, 3, 5], [1, 2, 3, 4, 5], [2, 3, 4], [0, 3, 6]]   # subsets calibrated on
                                    #   their own: the paper's m = 3 (-30, 0, 30 deg), m = 5 (-30..30),
@@ -298,6 +299,8 @@ analyze:
                                    #   (rows marked β 0 ran before advantage learning and keep their last θ)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
+    ours with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
+    ours with calibrate.psi_margin 0.9, seeds 8-15: data/metrics/psi_margin_90_seeds8_15_yardstick.json
     ours ranking its kept Q by arrivals alone, seeds 0-7: data/metrics/ranked_by_arrivals_yardstick.json
     ours ranking its kept Q by arrivals alone, seeds 8-15: data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json
     ours keeping its last θ (train.select rule last), seeds 0-7: data/metrics/last_policy_yardstick.json
@@ -317,6 +320,7 @@ analyze:
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the same seed sets in one order
     ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
+    calibrate.psi_margin 0.9, seeds 0-15: [data/metrics/psi_margin_90_yardstick.json, data/metrics/psi_margin_90_seeds8_15_yardstick.json]
     the kept Q ranked by arrivals alone, seeds 0-15: [data/metrics/ranked_by_arrivals_yardstick.json, data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json]
     keeping the last θ, seeds 0-15: [data/metrics/last_policy_yardstick.json, data/metrics/last_policy_seeds8_15_yardstick.json]
     without advantage learning (β 0), seeds 0-15: [data/metrics/no_advantage_yardstick.json, data/metrics/no_advantage_seeds8_15_yardstick.json]
