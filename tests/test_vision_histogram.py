@@ -59,3 +59,16 @@ def test_part_histograms_sum_to_the_whole_images_bit_for_bit():
         np.testing.assert_array_equal(strips[p], HistogramBinner(3, part.shape)(part))
     with pytest.raises(ValueError, match="parts must be in"):
         PartHistograms(3, image.shape, 161)
+
+
+def test_part_histograms_of_one_pixel_wide_strips():
+    # 160 strips × 3 channels × 256 values overflow a 16-bit offset; each strip is its column
+    from homing.vision.histogram import HistogramBinner, PartHistograms
+
+    image = np.random.default_rng(12).integers(0, 256, (120, 160, 3), dtype=np.uint8)
+    strips, whole = PartHistograms(3, image.shape, 160)(image)
+    column = HistogramBinner(3, (120, 1, 3))
+    for p in (0, 1, 80, 159):
+        np.testing.assert_array_equal(strips[p], column(np.ascontiguousarray(image[:, p : p + 1])))
+    np.testing.assert_allclose(strips.sum(axis=2), 1.0, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(whole, HistogramBinner(3, image.shape)(image))

@@ -8,9 +8,21 @@ fractions, and the paper's thresholds (ψ = 1.7, ψ' = 2) do not carry over.
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 N_CHANNELS = 3  # |C|: the R, G and B channels
+
+
+def value_counts(image: np.ndarray) -> np.ndarray:
+    """The (|C|, 256) pixel counts of each value in each channel of an RGB uint8 image.
+
+    OpenCV's ``calcHist``, one channel at a time, in about half the time of one ``np.bincount``
+    over every channel (docs/notebook.md, 2026-12-21: histograms by OpenCV). Its float32 counts
+    are exact integers (below 2^24 pixels), so the fractions are the bits numpy's counts give.
+    """
+    counts = [cv2.calcHist([image], [c], None, [256], (0, 256)) for c in range(N_CHANNELS)]
+    return np.stack(counts).reshape(N_CHANNELS, 256).astype(np.int64)
 
 
 def n_bins(bin_size: int) -> int:
@@ -31,9 +43,8 @@ def n_features(bin_size: int, n_views: int) -> int:
 class HistogramBinner:
     """Computes the |C| × |B| fraction histograms of RGB uint8 images of one fixed shape.
 
-    Bin index = value // b. One ``np.bincount`` over all channels (each channel's raw values
-    offset by 256·c) gives the 256-value counts, then ``np.add.reduceat`` folds them into bins
-    of width b; the offsets are precomputed for the image shape, so there is no loop.
+    Bin index = value // b: the 256-value counts of each channel (``value_counts``), folded
+    into bins of width b by one ``np.add.reduceat``.
     """
 
     def __init__(self, bin_size: int, image_shape: tuple[int, int, int]):
@@ -42,29 +53,26 @@ class HistogramBinner:
         self.bin_size = bin_size
         self.n_bins = n_bins(bin_size)
         self.image_shape = tuple(image_shape)
-        n_pixels = image_shape[0] * image_shape[1]
-        self._n_pixels = n_pixels
-        self._offsets = np.tile(np.arange(N_CHANNELS, dtype=np.uint16) * 256, n_pixels)
-        self._buffer = np.empty(n_pixels * N_CHANNELS, dtype=np.uint16)
+        self._n_pixels = image_shape[0] * image_shape[1]
         self._starts = np.arange(0, 256, bin_size)  # first value of each non-empty bin
 
-    def flat(self, image: np.ndarray) -> np.ndarray:
-        """The image's values in one contiguous row, after checking its shape and type."""
+    def check(self, image: np.ndarray) -> np.ndarray:
+        """The image as a C-contiguous array, after checking its shape and type."""
         if image.shape != self.image_shape or image.dtype != np.uint8:
             raise ValueError(
                 f"expected uint8 image of shape {self.image_shape}, got {image.dtype} {image.shape}"
             )
-        return np.ascontiguousarray(image).reshape(-1)
+        return np.ascontiguousarray(image)
+
+    def binned(self, counts: np.ndarray) -> np.ndarray:
+        """(..., |C|, 256) value counts folded into (..., |C|, |B|) bin counts."""
+        out = np.zeros((*counts.shape[:-1], self.n_bins), dtype=np.int64)
+        out[..., : len(self._starts)] = np.add.reduceat(counts, self._starts, axis=-1)
+        return out
 
     def __call__(self, image: np.ndarray) -> np.ndarray:
         """Return the (|C|, |B|) float64 histograms of one image; each row sums to 1."""
-        flat = self.flat(image)
-        np.add(flat, self._offsets, out=self._buffer)
-        counts = np.bincount(self._buffer, minlength=256 * N_CHANNELS).reshape(N_CHANNELS, 256)
-        hist = np.zeros((N_CHANNELS, self.n_bins))
-        hist[:, : len(self._starts)] = np.add.reduceat(counts, self._starts, axis=1)
-        hist /= self._n_pixels
-        return hist
+        return self.binned(value_counts(self.check(image))) / self._n_pixels
 
 
 def histograms(image: np.ndarray, bin_size: int) -> np.ndarray:
@@ -78,8 +86,8 @@ class PartHistograms:
 
     Ours, beyond the paper's whole-image measure: a strip keeps where in the view a colour is,
     which whole-image histograms lose (views that hold the same colours in other places alias).
-    One ``np.bincount`` over every strip and channel (raw values offset by 256·(p·|C| + c)); the
-    whole image's counts are the strips' summed, so its histograms equal ``HistogramBinner``'s.
+    Each strip's value counts from ``value_counts`` on its columns; the whole image's counts are
+    the strips' summed, so its histograms equal ``HistogramBinner``'s.
     """
 
     def __init__(self, bin_size: int, image_shape: tuple[int, int, int], parts: int):
@@ -89,20 +97,14 @@ class PartHistograms:
             raise ValueError(f"parts must be in [1, {width}] for images {width} wide, got {parts}")
         self.parts = parts
         edges = np.linspace(0, width, parts + 1).round().astype(int)
-        part_of_column = np.repeat(np.arange(parts), np.diff(edges))
-        offsets = (part_of_column[None, :, None] * N_CHANNELS + np.arange(N_CHANNELS)) * 256
-        self._offsets = np.broadcast_to(offsets, image_shape).astype(np.uint16).reshape(-1)
-        self._buffer = np.empty(self._offsets.size, dtype=np.uint16)
+        self._columns = [slice(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True)]
         self._pixels = (np.diff(edges) * height).astype(np.float64)  # per strip
 
     def __call__(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The strips' (P, |C|, |B|) and the whole image's (|C|, |B|) fraction histograms."""
         w = self.whole
-        np.add(w.flat(image), self._offsets, out=self._buffer)
-        size = self.parts * N_CHANNELS * 256
-        counts = np.bincount(self._buffer, minlength=size).reshape(self.parts, N_CHANNELS, 256)
-        binned = np.zeros((self.parts + 1, N_CHANNELS, w.n_bins), dtype=np.int64)
-        binned[:-1, :, : len(w._starts)] = np.add.reduceat(counts, w._starts, axis=2)
-        binned[-1] = binned[:-1].sum(axis=0)
-        whole = binned[-1] / w._n_pixels
-        return binned[:-1] / self._pixels[:, None, None], whole
+        image = w.check(image)
+        strips = [value_counts(np.ascontiguousarray(image[:, c])) for c in self._columns]
+        strips = w.binned(np.stack(strips))
+        whole = strips.sum(axis=0) / w._n_pixels
+        return strips / self._pixels[:, None, None], whole
