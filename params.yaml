@@ -301,6 +301,7 @@ analyze:
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
     ours with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
     ours with calibrate.psi_margin 0.9, seeds 8-15: data/metrics/psi_margin_90_seeds8_15_yardstick.json
+    ours on three image strips (features.parts 3), seeds 0-7: data/metrics/strips_kept_yardstick.json
     ours ranking its kept Q by arrivals alone, seeds 0-7: data/metrics/ranked_by_arrivals_yardstick.json
     ours ranking its kept Q by arrivals alone, seeds 8-15: data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json
     ours keeping its last θ (train.select rule last), seeds 0-7: data/metrics/last_policy_yardstick.json
