@@ -181,7 +181,9 @@ train:                             # section V: 8 trials x 500 episodes from the
     every: 10
     last: 100
     starts: 24                     # validation starts: free poses drawn as the exploring starts are,
-    seed: 4242                     #   from their own seed (the yardstick's is heldout.seed)
+    seed: 4242                     #   from their own seed (the yardstick's is heldout.seed); 48 buy
+                                   #   nothing (docs/notebook.md, 2026-12-21: the kept policy chosen
+                                   #   on 48 validation starts)
 
 heldout:                           # ours: the yardstick every run is measured on (data/heldout/)
   seed: 2008                       # its own seed: no train, study or evaluate setting moves a start
