@@ -98,7 +98,7 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   policy: eps_gibbs                # eq. 15-17, normalised sum
   temperature: 0.1                 # ours (eq. 15 has tau = 1): Q differences are ~0.1-1
   epsilon0: 0.5                    # section V-B: "almost 50%"
-  epsilon_min: 0.05                # ours
+  epsilon_min: 0.05                # ours (0.02 measured: docs/notebook.md, 2026-12-21: ε to 0.02)
   epsilon_decay_fraction: 0.09     # ours: epsilon reaches epsilon_min after 45 arrivals (of 500; 90
                                    #   and 25 measured too: docs/notebook.md, 2026-12-16: the ε decay
                                    #   on sixteen seeds)
@@ -304,6 +304,7 @@ analyze:
     ours with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
     ours with calibrate.psi_margin 0.9, seeds 8-15: data/metrics/psi_margin_90_seeds8_15_yardstick.json
     ours on three image strips (features.parts 3), seeds 0-7: data/metrics/strips_kept_yardstick.json
+    ours with agent.epsilon_min 0.02, seeds 0-7: data/metrics/epsilon_min_02_yardstick.json
     ours ranking its kept Q by arrivals alone, seeds 0-7: data/metrics/ranked_by_arrivals_yardstick.json
     ours ranking its kept Q by arrivals alone, seeds 8-15: data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json
     ours keeping its last θ (train.select rule last), seeds 0-7: data/metrics/last_policy_yardstick.json
