@@ -62,7 +62,7 @@ def test_part_histograms_sum_to_the_whole_images_bit_for_bit():
 
 
 def test_part_histograms_of_one_pixel_wide_strips():
-    # 160 strips × 3 channels × 256 values overflow a 16-bit offset; each strip is its column
+    # one column per strip: each strip's histogram is its column's, and the strips sum to the whole
     from homing.vision.histogram import HistogramBinner, PartHistograms
 
     image = np.random.default_rng(12).integers(0, 256, (120, 160, 3), dtype=np.uint8)

@@ -104,7 +104,7 @@ class PartHistograms:
         """The strips' (P, |C|, |B|) and the whole image's (|C|, |B|) fraction histograms."""
         w = self.whole
         image = w.check(image)
-        strips = [value_counts(np.ascontiguousarray(image[:, c])) for c in self._columns]
-        strips = w.binned(np.stack(strips))
+        counts = np.stack([value_counts(image[:, c]) for c in self._columns])  # views, no copy
+        strips = w.binned(counts)
         whole = strips.sum(axis=0) / w._n_pixels
         return strips / self._pixels[:, None, None], whole
