@@ -67,7 +67,8 @@ def main() -> None:
     def bare(i: int) -> None:
         if i == 0:
             env.world.place(0.3, 0.5, 0.0)
-        env.world.robot.drive(*cfg.actions.wheels(int(actions[i])))
+        robot = env.world.robot
+        robot.drive(*robot.speeds(*cfg.actions.wheels(int(actions[i]))))
         bare_step(env)
 
     # Short rounds, each of the env and then bare on the same 100 actions from the same pose:

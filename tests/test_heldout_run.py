@@ -223,12 +223,14 @@ def test_a_run_keeps_the_policy_that_validates_best_and_trains_the_same(project)
             best = successes[:, 1].max()
             assert int(z["select/kept"]) == max(e for e, n in successes if n == best)
             assert z["select/steps"][:, 0].tolist() == [2, 3] and "select/rank" not in z.files
-            kept[k] = (int(z["select/kept"]), successes.copy())
+            assert z["select/runs"][:, 0].tolist() == [2, 3]
+            assert dict(z["select/runs"].tolist())[int(z["select/kept"])] == 2  # every start
+            kept[k] = (int(z["select/kept"]), successes.copy(), dict(z["select/runs"].tolist()))
 
     evaluated(project, "data/keep", "data/keep_ev")
     plain_rows = read_tsv(d / "evaluate/episodes.tsv")
     kept_rows = read_tsv(d / "keep_ev/episodes.tsv")
-    for k, (episode, _) in kept.items():  # a trial that kept its last Q is measured as before
+    for k, (episode, *_) in kept.items():  # a trial that kept its last Q is measured as before
         if episode == 3:
             mine = [r for r in kept_rows if r["trial"] == k]
             assert mine == [r for r in plain_rows if r["trial"] == k]
@@ -255,8 +257,12 @@ def test_a_run_keeps_the_policy_that_validates_best_and_trains_the_same(project)
     for k in (0, 1):
         with np.load(d / f"keep/trials/trial_{k:02d}/checkpoint.npz") as z:
             assert str(z["select/rank"]) == "arrivals_then_steps"
-            assert np.array_equal(z["select/successes"], kept[k][1])
+            runs = dict(z["select/runs"].tolist())
             arrivals = dict(z["select/successes"].tolist())
+            before = dict(kept[k][1].tolist())
+            # A candidate that ran every start under both ranks arrived as often under each.
+            whole = [e for e in runs if runs[e] == kept[k][2][e] == 2]
+            assert all(arrivals[e] == before[e] for e in whole)
             steps = dict(z["select/steps"].tolist())
             best = max(arrivals.values())
             fewest = min(steps[e] for e, n in arrivals.items() if n == best)

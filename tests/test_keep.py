@@ -1,6 +1,9 @@
-"""Which candidate Q a trial keeps (homing/experiment/keep.py): the rank among equals."""
+"""Which candidate Q a trial keeps (homing/experiment/keep.py): the rank among equals, and the
+search that stops a candidate once it cannot be kept."""
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from homing.experiment import keep
 
@@ -35,3 +38,58 @@ def test_a_checkpoint_validated_under_another_rank_is_not_validated():
     assert not keep.validated({}, params("arrivals"))
     q = {keep.key(410): np.ones(3)}
     assert keep.unvalidated(ranked | q) == q
+
+
+@st.composite
+def validations(draw) -> tuple[dict[int, list[tuple[int, int]]], str]:
+    """Candidates' validation episodes, (arrived, steps) per start (a time-out takes the
+    limit), and a rank: small tables, so that ties of arrivals and of steps are common."""
+    n_starts = draw(st.integers(1, 5))
+    episodes = draw(st.lists(st.integers(1, 500), min_size=1, max_size=6, unique=True))
+    episode = st.one_of(st.just((0, 30)), st.tuples(st.just(1), st.integers(1, 30)))
+    table = {e: draw(st.lists(episode, min_size=n_starts, max_size=n_starts)) for e in episodes}
+    return table, draw(st.sampled_from(["arrivals", "arrivals_then_steps"]))
+
+
+@settings(max_examples=400, deadline=None)
+@given(validations())
+def test_the_cut_search_keeps_what_every_episode_would_choose(case):
+    table, rank = case
+    n = len(next(iter(table.values())))
+    ran = []
+
+    def run(episode: int, start: int) -> tuple[int, int]:
+        ran.append((episode, start))
+        return table[episode][start]
+
+    v = keep.search(list(table), n, run, rank)
+    arrivals = {e: sum(a for a, _ in rows) for e, rows in table.items()}
+    steps = {e: sum(t for _, t in rows) for e, rows in table.items()}
+    assert v.kept == keep.choose(arrivals, steps, rank)
+    assert len(ran) == len(set(ran)) == sum(v.runs.values())  # no episode twice
+    for e in table:
+        done = [table[e][s] for c, s in ran if c == e]
+        assert v.runs[e] == len(done) and 1 <= len(done) <= n
+        assert (v.successes[e], v.steps[e]) == (sum(a for a, _ in done), sum(t for _, t in done))
+    assert v.runs[v.kept] == n  # the kept one ran every start: its numbers are whole
+    # A candidate cut short has fewer arrivals than the kept one: the recorded numbers rank
+    # the same way as the whole ones.
+    assert keep.choose(v.successes, v.steps, rank) == v.kept
+
+
+def test_a_candidate_that_cannot_be_kept_stops_early():
+    home, lost = (1, 20), (0, 300)
+    table = {490: [home] * 4, 480: [home, lost, home, home], 470: [home] * 3 + [lost]}
+    ran = []
+
+    def run(episode: int, start: int) -> tuple[int, int]:
+        ran.append((episode, start))
+        return table[episode][start]
+
+    v = keep.search(list(table), 4, run, "arrivals_then_steps")
+    assert v.kept == 490
+    assert v.runs == {490: 4, 480: 2, 470: 4}  # 480 stops at its first miss
+    table[470] = [lost] + [home] * 3
+    ran.clear()
+    v = keep.search(list(table), 4, run, "arrivals_then_steps")
+    assert v.runs == {490: 4, 480: 2, 470: 1}

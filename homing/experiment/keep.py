@@ -7,7 +7,9 @@ validation`` the trial saves Q as it stands after each of its last episodes (eve
 of the last ``last``), then runs each one's greedy policy, frozen, from ``starts`` poses of its
 own seed, drawn apart from the yardstick's, and keeps the one that gets home most often;
 among equals, the latest (``rank: arrivals``) or the one that took fewest steps over the
-validation episodes (``rank: arrivals_then_steps``). The training itself is untouched: its
+validation episodes (``rank: arrivals_then_steps``). A candidate stops its validation once it
+can no longer be kept (``search``): the same one is kept as if every candidate ran every
+start, in fewer episodes. The training itself is untouched: its
 episodes, logs and final θ are the same bytes whichever rule is set, and a trial validated
 under another rank is validated again, not trained again.
 """
@@ -15,6 +17,7 @@ under another rank is validated again, not trained again.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Annotated, Literal
 
 import numpy as np
@@ -33,9 +36,12 @@ PREFIX = "select/"
 CANDIDATE = PREFIX + "q/"
 KEPT = PREFIX + "kept"
 SUCCESSES = PREFIX + "successes"
-"""(episode, arrivals home) per candidate, in the order of the episodes."""
+"""(episode, arrivals home over its validation episodes) per candidate, in episode order."""
 STEPS = PREFIX + "steps"
-"""(episode, steps over every validation episode) per candidate; a time-out counts its limit."""
+"""(episode, steps over its validation episodes) per candidate; a time-out counts its limit."""
+RUNS = PREFIX + "runs"
+"""(episode, validation episodes it ran) per candidate: every start, or fewer for one that
+could no longer be kept (``search``); absent: every candidate ran every start."""
 RANK = PREFIX + "rank"
 """The rank the kept policy was chosen by (absent: 'arrivals', which came first)."""
 
@@ -90,27 +96,96 @@ def unvalidated(state: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return {k: v for k, v in state.items() if k.startswith(CANDIDATE)}
 
 
+Outcome = tuple[int, int]
+"""One validation episode: (1 if it arrived home else 0, its steps)."""
+
+
+@dataclass
+class Validation:
+    """Each candidate's arrivals home and steps over the validation starts it ran (``runs``):
+    every start for the candidates that could still be kept, fewer for those cut short."""
+
+    successes: dict[int, int]
+    steps: dict[int, int]
+    runs: dict[int, int]
+    kept: int
+
+
+def can_win(
+    arrivals: int, steps: int, left: int, episode: int, best: tuple[int, int, int], rank: Rank
+) -> bool:
+    """Whether a candidate with ``arrivals`` and ``steps`` so far and ``left`` starts to go can
+    still rank above ``best`` (arrivals, steps, episode) under ``choose``: at most every start
+    left arrives, and every episode takes at least one step."""
+    top, (a, s, e) = arrivals + left, best
+    if top != a:
+        return top > a
+    if rank == "arrivals":
+        return episode > e
+    fewest = steps + left
+    return fewest < s or (fewest == s and episode > e)
+
+
+def search(
+    candidates: list[int],
+    n_starts: int,
+    run: Callable[[int, int], Outcome],
+    rank: Rank,
+    progress: Callable[[int], None] = lambda done: None,
+) -> Validation:
+    """The kept candidate, as ``choose`` would pick it from every candidate's every start,
+    found by branch and bound: a candidate stops at the first episode after which it can no
+    longer beat the best one so far (``can_win``). ``run(candidate, start)`` runs one greedy
+    episode. The latest candidate goes first (it wins ties), and each candidate runs the
+    starts the best one so far found hardest (most steps) first, so that a worse one shows
+    it soonest. Candidates and starts are independent episodes, so the order changes which
+    episodes run, not their outcomes."""
+    successes: dict[int, int] = {}
+    steps: dict[int, int] = {}
+    runs: dict[int, int] = {}
+    best: tuple[int, int, int] | None = None
+    order = list(range(n_starts))
+    done = 0
+    for episode in sorted(candidates, reverse=True):
+        a = s = k = 0
+        per_start: dict[int, int] = {}
+        for k, start in enumerate(order, start=1):
+            arrived, t = run(episode, start)
+            a, s, per_start[start] = a + arrived, s + t, t
+            done += 1
+            if best is not None and not can_win(a, s, n_starts - k, episode, best, rank):
+                break
+        successes[episode], steps[episode], runs[episode] = a, s, k
+        done += n_starts - k
+        progress(done)
+        if k == n_starts and (best is None or can_win(a, s, 0, episode, best, rank)):
+            best = (a, s, episode)
+            order = sorted(order, key=lambda i: -per_start[i])  # stable: ties keep their order
+    assert best is not None
+    return Validation(successes, steps, runs, best[2])
+
+
 def validate(
     x: Experiment,
     weights: dict[int, np.ndarray],
     starts: list[tuple[float, float, float]],
     views: list[Pose2D],
     near: tuple[float, float],
+    rank: Rank,
     progress: Callable[[int], None] = lambda done: None,
-) -> tuple[dict[int, int], dict[int, int]]:
-    """Each candidate's greedy policy from every start, frozen (centring and σ stay); returns
-    every candidate's arrivals home (terminated inside the home region: within ``near``'s
-    radius and heading of a stored view) and its steps over all the starts."""
+) -> Validation:
+    """The candidates' greedy policies from the validation starts, frozen (centring and σ
+    stay), each arrival counted when the episode ends inside the home region (within
+    ``near``'s radius and heading of a stored view): the kept one and what each ran."""
     from homing.experiment.evaluate import Greedy, at_home, run_episode
 
-    successes, steps, done = {}, {}, 0
-    for episode, w in sorted(weights.items()):
-        x.agent.set_q_weights(w)
-        successes[episode] = steps[episode] = 0
-        for pose in starts:
-            o = run_episode(x, pose, Greedy(x.agent))
-            successes[episode] += int(o.terminated and at_home(views, o.poses[-1], *near))
-            steps[episode] += o.steps
-            done += 1
-            progress(done)
-    return successes, steps
+    loaded: list[int] = []
+
+    def run(episode: int, start: int) -> Outcome:
+        if loaded != [episode]:
+            x.agent.set_q_weights(weights[episode])
+            loaded[:] = [episode]
+        o = run_episode(x, starts[start], Greedy(x.agent))
+        return int(o.terminated and at_home(views, o.poses[-1], *near)), o.steps
+
+    return search(list(weights), len(starts), run, rank, progress)

@@ -484,12 +484,13 @@ def _validate(
         if progress:
             progress("validate", spec.trial, done, total)
 
-    successes, steps = keep.validate(x, weights, starts, x.views, spec.near, report)
+    v = keep.validate(x, weights, starts, x.views, spec.near, p.rank, report)
     x.env.close()
     arrays = {
-        keep.KEPT: np.array(keep.choose(successes, steps, p.rank)),
-        keep.SUCCESSES: np.array(sorted(successes.items()), dtype=np.int64),
-        keep.STEPS: np.array(sorted(steps.items()), dtype=np.int64),
+        keep.KEPT: np.array(v.kept),
+        keep.SUCCESSES: np.array(sorted(v.successes.items()), dtype=np.int64),
+        keep.STEPS: np.array(sorted(v.steps.items()), dtype=np.int64),
+        keep.RUNS: np.array(sorted(v.runs.items()), dtype=np.int64),
     }
     if p.rank != "arrivals":  # a checkpoint without it was ranked by arrivals
         arrays[keep.RANK] = np.array(p.rank)

@@ -91,10 +91,14 @@ class Khepera:
         p = self.entity.pose
         return float(p.p[0]), float(p.p[1]), yaw_of(p.q)
 
-    def drive(self, left: float, right: float) -> None:
-        """Set the body's velocity for the next physics step from wheel speeds (rad/s)."""
+    def speeds(self, left: float, right: float) -> tuple[float, float]:
+        """Forward speed (m/s) and turn rate (rad/s) of wheel speeds (rad/s): differential drive."""
         v = self.cfg.wheel_radius * (left + right) / 2
         omega = self.cfg.wheel_radius * (right - left) / self.cfg.axle
+        return v, omega
+
+    def drive(self, v: float, omega: float) -> None:
+        """Set the body's velocity for the next physics step: ``v`` along its heading now."""
         yaw = yaw_of(self.entity.pose.q)
         self.body.set_linear_velocity([v * math.cos(yaw), v * math.sin(yaw), 0.0])
         self.body.set_angular_velocity([0.0, 0.0, omega])

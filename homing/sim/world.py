@@ -68,9 +68,9 @@ class World:
 
     def act(self, action: int) -> None:
         """Hold the action's wheel speeds for one control period of physics steps."""
-        left, right = self.cfg.actions.wheels(action)
+        v, omega = self.robot.speeds(*self.cfg.actions.wheels(action))  # once per action
         for _ in range(self.cfg.actions.substeps):
-            self.robot.drive(left, right)
+            self.robot.drive(v, omega)  # the heading turns within the period
             self.scene.step()
         self.robot.stop()
 
