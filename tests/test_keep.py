@@ -56,17 +56,18 @@ def validations(draw) -> tuple[dict[int, list[tuple[int, int]]], str]:
 def test_the_cut_search_keeps_what_every_episode_would_choose(case):
     table, rank = case
     n = len(next(iter(table.values())))
-    ran = []
+    ran, loaded = [], []
 
-    def run(episode: int, start: int) -> tuple[int, int]:
-        ran.append((episode, start))
-        return table[episode][start]
+    def run(start: int) -> tuple[int, int]:
+        ran.append((loaded[-1], start))
+        return table[loaded[-1]][start]
 
-    v = keep.search(list(table), n, run, rank)
+    v = keep.search(list(table), n, loaded.append, run, rank)
     arrivals = {e: sum(a for a, _ in rows) for e, rows in table.items()}
     steps = {e: sum(t for _, t in rows) for e, rows in table.items()}
     assert v.kept == keep.choose(arrivals, steps, rank)
     assert len(ran) == len(set(ran)) == sum(v.runs.values())  # no episode twice
+    assert sorted(loaded) == sorted(table)  # each candidate loaded once
     for e in table:
         done = [table[e][s] for c, s in ran if c == e]
         assert v.runs[e] == len(done) and 1 <= len(done) <= n
@@ -80,16 +81,16 @@ def test_the_cut_search_keeps_what_every_episode_would_choose(case):
 def test_a_candidate_that_cannot_be_kept_stops_early():
     home, lost = (1, 20), (0, 300)
     table = {490: [home] * 4, 480: [home, lost, home, home], 470: [home] * 3 + [lost]}
-    ran = []
+    ran, loaded = [], []
 
-    def run(episode: int, start: int) -> tuple[int, int]:
-        ran.append((episode, start))
-        return table[episode][start]
+    def run(start: int) -> tuple[int, int]:
+        ran.append((loaded[-1], start))
+        return table[loaded[-1]][start]
 
-    v = keep.search(list(table), 4, run, "arrivals_then_steps")
+    v = keep.search(list(table), 4, loaded.append, run, "arrivals_then_steps")
     assert v.kept == 490
     assert v.runs == {490: 4, 480: 2, 470: 4}  # 480 stops at its first miss
     table[470] = [lost] + [home] * 3
     ran.clear()
-    v = keep.search(list(table), 4, run, "arrivals_then_steps")
+    v = keep.search(list(table), 4, loaded.append, run, "arrivals_then_steps")
     assert v.runs == {490: 4, 480: 2, 470: 1}

@@ -81,9 +81,13 @@ def key(episode: int) -> str:
 def choose(successes: dict[int, int], steps: dict[int, int], rank: Rank) -> int:
     """The kept candidate: most arrivals home; among equals, by ``rank``, the latest
     ('arrivals') or the fewest steps, then the latest ('arrivals_then_steps')."""
-    if rank == "arrivals":
-        return max(successes, key=lambda e: (successes[e], e))
-    return max(successes, key=lambda e: (successes[e], -steps[e], e))
+    return max(successes, key=lambda e: rank_key(successes[e], steps[e], e, rank))
+
+
+def rank_key(arrivals: int, steps: int, episode: int, rank: Rank) -> tuple[int, ...]:
+    """What ``choose`` maximises: arrivals, then (``arrivals_then_steps``) fewest steps, then
+    the latest episode."""
+    return (arrivals, episode) if rank == "arrivals" else (arrivals, -steps, episode)
 
 
 def validated(state: dict[str, np.ndarray], p: SelectParams) -> bool:
@@ -112,45 +116,42 @@ class Validation:
 
 
 def can_win(
-    arrivals: int, steps: int, left: int, episode: int, best: tuple[int, int, int], rank: Rank
+    arrivals: int, steps: int, left: int, episode: int, best: tuple[int, ...], rank: Rank
 ) -> bool:
     """Whether a candidate with ``arrivals`` and ``steps`` so far and ``left`` starts to go can
-    still rank above ``best`` (arrivals, steps, episode) under ``choose``: at most every start
-    left arrives, and every episode takes at least one step."""
-    top, (a, s, e) = arrivals + left, best
-    if top != a:
-        return top > a
-    if rank == "arrivals":
-        return episode > e
-    fewest = steps + left
-    return fewest < s or (fewest == s and episode > e)
+    still rank above ``best`` (its ``rank_key``): its best outcome, every start left home in
+    one step, ranks at least as high as any other it can have."""
+    return rank_key(arrivals + left, steps + left, episode, rank) > best
 
 
 def search(
     candidates: list[int],
     n_starts: int,
-    run: Callable[[int, int], Outcome],
+    load: Callable[[int], None],
+    run: Callable[[int], Outcome],
     rank: Rank,
     progress: Callable[[int], None] = lambda done: None,
 ) -> Validation:
     """The kept candidate, as ``choose`` would pick it from every candidate's every start,
     found by branch and bound: a candidate stops at the first episode after which it can no
-    longer beat the best one so far (``can_win``). ``run(candidate, start)`` runs one greedy
-    episode. The latest candidate goes first (it wins ties), and each candidate runs the
-    starts the best one so far found hardest (most steps) first, so that a worse one shows
-    it soonest. Candidates and starts are independent episodes, so the order changes which
-    episodes run, not their outcomes."""
+    longer beat the best one so far (``can_win``). ``load(candidate)`` makes it the policy,
+    ``run(start)`` runs one greedy episode of it. The latest candidate goes first (it wins
+    ties), and each candidate runs the starts the best one so far found hardest (most steps)
+    first, so that a worse one shows it soonest. Candidates and starts are independent
+    episodes, so the order changes which episodes run, not their outcomes."""
     successes: dict[int, int] = {}
     steps: dict[int, int] = {}
     runs: dict[int, int] = {}
-    best: tuple[int, int, int] | None = None
+    best: tuple[int, ...] | None = None
+    kept: int | None = None
     order = list(range(n_starts))
     done = 0
     for episode in sorted(candidates, reverse=True):
+        load(episode)
         a = s = k = 0
         per_start: dict[int, int] = {}
         for k, start in enumerate(order, start=1):
-            arrived, t = run(episode, start)
+            arrived, t = run(start)
             a, s, per_start[start] = a + arrived, s + t, t
             done += 1
             if best is not None and not can_win(a, s, n_starts - k, episode, best, rank):
@@ -159,10 +160,10 @@ def search(
         done += n_starts - k
         progress(done)
         if k == n_starts and (best is None or can_win(a, s, 0, episode, best, rank)):
-            best = (a, s, episode)
+            best, kept = rank_key(a, s, episode, rank), episode
             order = sorted(order, key=lambda i: -per_start[i])  # stable: ties keep their order
-    assert best is not None
-    return Validation(successes, steps, runs, best[2])
+    assert kept is not None, "no candidates"
+    return Validation(successes, steps, runs, kept)
 
 
 def validate(
@@ -179,13 +180,11 @@ def validate(
     ``near``'s radius and heading of a stored view): the kept one and what each ran."""
     from homing.experiment.evaluate import Greedy, at_home, run_episode
 
-    loaded: list[int] = []
+    def load(episode: int) -> None:
+        x.agent.set_q_weights(weights[episode])
 
-    def run(episode: int, start: int) -> Outcome:
-        if loaded != [episode]:
-            x.agent.set_q_weights(weights[episode])
-            loaded[:] = [episode]
+    def run(start: int) -> Outcome:
         o = run_episode(x, starts[start], Greedy(x.agent))
         return int(o.terminated and at_home(views, o.poses[-1], *near)), o.steps
 
-    return search(list(weights), len(starts), run, rank, progress)
+    return search(list(weights), len(starts), load, run, rank, progress)
