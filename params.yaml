@@ -44,7 +44,9 @@ world:
     wheel_speeds:                  # [left, right] in rad/s
       Left_Forward: [1.0, 4.0]     # turns 12.4 deg while moving 9.4 mm
       Right_Forward: [4.0, 1.0]
-      Go_Forward: [4.0, 4.0]
+      Go_Forward: [4.0, 4.0]       # ours, an option: Turn_Left [-1.5, 1.5], Turn_Right [1.5, -1.5]
+                                   #   turn on the spot as fast as the arcs turn (docs/notebook.md,
+                                   #   2026-12-22: turns on the spot)
     control_period: 0.5            # ours: seconds each action is held
     physics_timestep: 0.05         # ours: PhysX step, 10 per control period
   home: {x: 0.85, y: 0.72, yaw_deg: 45.0}       # ours: the home point the stored views face
@@ -304,6 +306,7 @@ analyze:
     ours with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
     ours with calibrate.psi_margin 0.9, seeds 8-15: data/metrics/psi_margin_90_seeds8_15_yardstick.json
     ours on three image strips (features.parts 3), seeds 0-7: data/metrics/strips_kept_yardstick.json
+    ours with turns on the spot (β 0.5), seeds 0-7: data/metrics/turns_yardstick.json
     ours with agent.epsilon_min 0.02, seeds 0-7: data/metrics/epsilon_min_02_yardstick.json
     ours ranking its kept Q by arrivals alone, seeds 0-7: data/metrics/ranked_by_arrivals_yardstick.json
     ours ranking its kept Q by arrivals alone, seeds 8-15: data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json

@@ -156,3 +156,28 @@ def test_the_yardstick_with_the_planner_and_its_check_on_load(params, tmp_path):
         heldout.load(path, small.world, VIEWS, params.heldout)
     with pytest.raises(HomingError, match="missing; run `dvc repro heldout`"):
         heldout.load(tmp_path / "none.json", small.world, VIEWS, small.heldout)
+
+
+def test_the_yardstick_is_the_same_for_a_world_with_turns_on_the_spot(params):
+    # The planner plans with the paper's three actions, so turns change no start and no path.
+    speeds = params.world.actions.wheel_speeds
+    turning = params.world.model_copy(
+        update={
+            "actions": params.world.actions.model_copy(
+                update={"wheel_speeds": {**speeds, "Turn_Left": [-1.5, 1.5]}}
+            )
+        }
+    )
+    assert heldout.definition(turning, VIEWS, params.heldout) == heldout.definition(
+        params.world, VIEWS, params.heldout
+    )
+    faster = params.world.model_copy(
+        update={
+            "actions": params.world.actions.model_copy(
+                update={"wheel_speeds": {**speeds, "Go_Forward": [5.0, 5.0]}}
+            )
+        }
+    )
+    assert heldout.definition(faster, VIEWS, params.heldout) != heldout.definition(
+        params.world, VIEWS, params.heldout
+    )

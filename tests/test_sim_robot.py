@@ -9,6 +9,10 @@ import pytest
 
 from homing.actions import ACTIONS
 from homing.errors import SimError
+from homing.params import validate
+from homing.sim import HomingEnv
+from homing.sim.config import WorldConfig
+from tests.conftest import world_params
 
 GO, LEFT, RIGHT = (
     ACTIONS.index("Go_Forward"),
@@ -42,6 +46,29 @@ def test_turning_actions_turn_and_change_the_image(env, world_cfg, action):
     _, turn = expected_motion(world_cfg, action)
     assert info["pose"][2] == pytest.approx(turn, rel=0.02)
     assert np.abs(after.astype(int) - before.astype(int)).mean() > 5
+
+
+TURNS = {"Turn_Left": [-1.5, 1.5], "Turn_Right": [1.5, -1.5]}
+
+
+def test_turns_on_the_spot_follow_the_papers_actions_and_turn_in_place():
+    data = world_params(width=80, height=60)
+    data["actions"]["wheel_speeds"] = {**TURNS, **data["actions"]["wheel_speeds"]}  # any order
+    cfg = validate(WorldConfig, data, "world")
+    assert cfg.actions.names == (*ACTIONS, "Turn_Left", "Turn_Right")
+    env = HomingEnv(config=cfg)
+    try:
+        assert env.action_space.n == 5
+        for action, sign in ((3, 1), (4, -1)):
+            before, _ = env.reset(options={"pose": (0.5, 0.5, 0.0)})
+            after, _, _, _, info = env.step(action)
+            _, turn = expected_motion(cfg, action)
+            assert turn == pytest.approx(sign * expected_motion(cfg, LEFT)[1])  # the arcs' turn
+            assert info["pose"][2] == pytest.approx(turn, rel=0.02)
+            assert info["moved"] < 1e-4  # on the spot
+            assert np.abs(after.astype(int) - before.astype(int)).mean() > 5
+    finally:
+        env.close()
 
 
 def test_a_wall_stops_the_robot_upright_and_in_place(env, world_cfg):

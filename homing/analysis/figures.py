@@ -20,9 +20,9 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Wedge  # noqa: E402
 
+from homing.actions import ACTIONS  # noqa: E402
 from homing.analysis.arena_map import draw_arena  # noqa: E402
 
-ACTION_NAMES = ("Left_Forward", "Right_Forward", "Go_Forward")
 ACTION_COLOURS = ("tab:blue", "tab:orange", "tab:green")
 
 
@@ -72,7 +72,7 @@ def fig5(per_trial: dict[int, list[dict]], shortest: int, out: Path, smooth: int
     for a, colour in enumerate(ACTION_COLOURS):
         for k, comp in enumerate(comps):
             vals = _matrix(per_trial, f"theta/a{a}/{comp}").mean(axis=0)
-            label = f"θ_{comp[1:]} {ACTION_NAMES[a]}" if k < 2 else None
+            label = f"θ_{comp[1:]} {ACTIONS[a]}" if k < 2 else None
             axes[2].plot(
                 np.arange(1, vals.size + 1),
                 vals,
@@ -89,7 +89,7 @@ def fig5(per_trial: dict[int, list[dict]], shortest: int, out: Path, smooth: int
                 color=colour,
                 lw=2,
                 ls="--",
-                label=f"bias {ACTION_NAMES[a]}",
+                label=f"bias {ACTIONS[a]}",
             )
     axes[2].set_title("(c) learning parameters θ_i (mean of trials)")
     axes[2].set_ylabel("θ")

@@ -106,7 +106,8 @@ def build_experiment(
     psi, psi_prime = thresholds
     vision = HomingVision(images, variant.features, psi, variant.termination.rule)
     agent = SarsaLambda(
-        variant.agent.sized(vision.n_features, episodes), rng=np.random.default_rng(seed)
+        variant.agent.sized(vision.n_features, episodes, len(world.actions.names)),
+        rng=np.random.default_rng(seed),
     )
     task = JDMTask(vision, HomingReward(variant.reward, psi_prime), learn_sigma)
     env = make_env(world, task)

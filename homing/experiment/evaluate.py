@@ -327,6 +327,7 @@ def run_evaluation(spec: EvalSpec, progress=None) -> dict[str, list[dict]]:
                 params=spec.params,
                 seed=p.seed,
                 arena={**x.arena, "start": {"x": pose[0], "y": pose[1], "yaw": pose[2]}},
+                actions=x.world.actions.names,
                 step_period=x.world.actions.control_period,
             )
             recorder = RunRecorder(spec.out / "logs" / policy, meta, **spec.log.model_dump())

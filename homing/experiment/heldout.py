@@ -27,6 +27,7 @@ from typing import Annotated, Any
 import numpy as np
 import pydantic
 
+from homing.actions import TURNS
 from homing.errors import HomingError
 from homing.experiment.config import HeldoutParams
 from homing.files import atomic_write, damaged, read_json
@@ -182,10 +183,15 @@ def catchment_grid(
 
 
 def definition(world: WorldConfig, views: list[Pose2D], p: HeldoutParams) -> dict[str, Any]:
-    """What the yardstick depends on: a yardstick with another definition is another one."""
+    """What the yardstick depends on: a yardstick with another definition is another one. Not
+    the turns on the spot: its shortest paths are of the paper's three actions (the planner),
+    so runs that learn with and without turns are measured from the same starts and paths."""
+    dumped = world.model_dump(exclude={"max_episode_steps"})
+    for turn in TURNS:
+        dumped["actions"]["wheel_speeds"].pop(turn, None)
     return {
         "heldout": p.model_dump(),
-        "world_sha256": params_hash(world.model_dump(exclude={"max_episode_steps"})),
+        "world_sha256": params_hash(dumped),
         "stored_views": [v.model_dump() for v in views],
     }
 

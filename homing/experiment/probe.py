@@ -149,7 +149,9 @@ def probe(
         "evaluate": p.model_dump(),
     }
     arena = {**x.arena, "start": {"x": pose[0], "y": pose[1], "yaw": pose[2]}}
-    meta = RunMeta(recorded, p.seed, arena, step_period=world.actions.control_period)
+    meta = RunMeta(
+        recorded, p.seed, arena, world.actions.names, step_period=world.actions.control_period
+    )
     rng = np.random.default_rng([p.seed, trial])
     with RunRecorder(root, meta, **params.train.log.model_dump()).episode(trial, 0) as log:
         chosen = learner_policy(policy, x.agent, x.agent.episode_epsilon, rng)

@@ -380,6 +380,7 @@ def run_trial(
         params=spec.params,
         seed=spec.seed,
         arena=x.arena,
+        actions=world.actions.names,
         step_period=world.actions.control_period,
     )
     logs = Path(spec.out) / "logs"

@@ -142,10 +142,16 @@ class SarsaConfig(Strict):
         }
         return cls(**{**open_values, **overrides})
 
-    def sized(self, n_features: int, final_episode: int) -> SarsaConfig:
-        """This configuration for a front end of ``n_features`` and a run of ``final_episode``."""
+    def sized(self, n_features: int, final_episode: int, n_actions: int) -> SarsaConfig:
+        """This configuration for a front end of ``n_features``, a run of ``final_episode`` and
+        ``n_actions`` actions."""
         return self.model_validate(
-            {**self.model_dump(), "n_features": n_features, "final_episode": final_episode}
+            {
+                **self.model_dump(),
+                "n_features": n_features,
+                "final_episode": final_episode,
+                "n_actions": n_actions,
+            }
         )
 
     def recorded(self) -> dict[str, Any]:

@@ -13,7 +13,7 @@ from typing import Annotated, Literal
 import pydantic
 from pydantic import Field
 
-from homing.actions import ACTIONS
+from homing.actions import ACTIONS, TURNS, action_set
 from homing.params import Strict
 
 Positive = Annotated[float, Field(gt=0)]
@@ -163,7 +163,8 @@ class CameraConfig(Strict):
 
 
 class ActionsConfig(Strict):
-    """Wheel speeds (left, right) in rad/s per action, each held for one control period."""
+    """Wheel speeds (left, right) in rad/s per action, each held for one control period: the
+    paper's three, and the turns on the spot (``homing.actions.TURNS``) if given."""
 
     wheel_speeds: dict[str, Annotated[list[float], Field(min_length=2, max_length=2)]]
     control_period: Positive = 0.5
@@ -172,11 +173,12 @@ class ActionsConfig(Strict):
     @pydantic.field_validator("wheel_speeds")
     @classmethod
     def _paper_actions(cls, v: dict[str, list[float]]) -> dict[str, list[float]]:
-        unknown = sorted(set(v) - set(ACTIONS))
+        unknown = sorted(set(v) - set(ACTIONS) - set(TURNS))
         missing = sorted(set(ACTIONS) - set(v))
         if unknown or missing:
             raise ValueError(
                 f"unknown actions {unknown}, missing {missing}; expected {list(ACTIONS)}"
+                f" and optionally {list(TURNS)}"
             )
         return v
 
@@ -191,8 +193,13 @@ class ActionsConfig(Strict):
     def substeps(self) -> int:
         return round(self.control_period / self.physics_timestep)
 
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The robot's actions in index order (``homing.actions.action_set``)."""
+        return action_set(self.wheel_speeds)
+
     def wheels(self, action: int) -> tuple[float, float]:
-        left, right = self.wheel_speeds[ACTIONS[action]]
+        left, right = self.wheel_speeds[self.names[action]]
         return left, right
 
 

@@ -35,7 +35,6 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-from homing.actions import ACTIONS
 from homing.params import load_section, validate
 from homing.sim.config import WorldConfig
 from homing.sim.world import World
@@ -90,7 +89,7 @@ class HomingEnv(gym.Env):
         self.render_mode = render_mode
         cam = self.cfg.camera
         self.observation_space = gym.spaces.Box(0, 255, (cam.height, cam.width, 3), np.uint8)
-        self.action_space = gym.spaces.Discrete(len(ACTIONS))
+        self.action_space = gym.spaces.Discrete(len(self.cfg.actions.names))
         self._steps = 0
         self._obs: np.ndarray | None = None
 
@@ -108,7 +107,8 @@ class HomingEnv(gym.Env):
     def step(self, action: int):
         if not self.action_space.contains(action):
             raise ValueError(
-                f"action must be one of 0..{len(ACTIONS) - 1} {list(ACTIONS)}, got {action!r}"
+                f"action must be one of 0..{self.action_space.n - 1} "
+                f"{list(self.cfg.actions.names)}, got {action!r}"
             )
         x0, y0, _ = self.world.pose()
         self.world.act(int(action))

@@ -73,7 +73,9 @@ def shortest_path(
     yaw_bins: int = 180,
     max_steps: int = 400,
 ) -> Plan:
-    """Fewest actions from ``start`` to within ``radius``/``yaw_tol_deg`` of a goal pose."""
+    """Fewest actions from ``start`` to within ``radius``/``yaw_tol_deg`` of a goal pose, of
+    the paper's three (``homing.actions.ACTIONS``) even where the world adds turns on the spot:
+    the yardstick's shortest paths are one robot's, whichever action set a run learns with."""
     rob_r = cfg.robot.diameter / 2
     moves = []
     for a in range(len(ACTIONS)):
