@@ -108,8 +108,9 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   epsilon_miss_window: 0           # ours, an option: W > 0 keeps epsilon >= epsilon0 x the share of
                                    #   the last W episodes that missed home (0: off; docs/notebook.md,
                                    #   2026-12-17: epsilon that rises when arrivals stop)
-  advantage_gap: 0.5               # ours: beta of advantage learning (Baird 1999; Bellemare et al. 2016):
+  advantage_gap: 0.9               # ours: beta of advantage learning (Baird 1999; Bellemare et al. 2016):
                                    #   delta -= beta (max_b Q(s, b) - Q(s, a)); 0: Fig. 3's Sarsa error
+                                   #   (0.5 measured: docs/notebook.md, 2026-12-22: a wider action gap)
                                    #   (docs/notebook.md, 2026-12-17: advantage learning on sixteen seeds)
   schedule_clock: arrivals         # ours: eps and alpha fall with the episodes that reached home (the
                                    #   paper's 'episodes': "through episodes", section V-B); over 16 seeds
@@ -300,18 +301,21 @@ analyze:
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
   animation_frames: 64             # about this many frames in all (2.6 MB for the committed run; docs/notebook.md)
   compare:                         # other runs on the yardstick: label (<= 64 characters) -> their evaluate metrics JSON
-                                   #   (rows marked β 0 ran before advantage learning and keep their last θ)
+                                   #   (rows marked β 0 ran before advantage learning and keep their last θ;
+                                   #   rows marked β 0.5 ran with the narrower gap ours had before 0.9)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
-    ours with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
-    ours with calibrate.psi_margin 0.9, seeds 8-15: data/metrics/psi_margin_90_seeds8_15_yardstick.json
-    ours on three image strips (features.parts 3), seeds 0-7: data/metrics/strips_kept_yardstick.json
-    ours with turns on the spot (β 0.5), seeds 0-7: data/metrics/turns_yardstick.json
-    ours with agent.epsilon_min 0.02, seeds 0-7: data/metrics/epsilon_min_02_yardstick.json
-    ours ranking its kept Q by arrivals alone, seeds 0-7: data/metrics/ranked_by_arrivals_yardstick.json
-    ours ranking its kept Q by arrivals alone, seeds 8-15: data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json
-    ours keeping its last θ (train.select rule last), seeds 0-7: data/metrics/last_policy_yardstick.json
-    ours keeping its last θ, seeds 8-15: data/metrics/last_policy_seeds8_15_yardstick.json
+    ours with agent.advantage_gap 0.5, seeds 0-7: data/metrics/advantage_05_yardstick.json
+    ours with agent.advantage_gap 0.5, seeds 8-15: data/metrics/advantage_05_seeds8_15_yardstick.json
+    ours (β 0.5) with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
+    ours (β 0.5) with calibrate.psi_margin 0.9, seeds 8-15: data/metrics/psi_margin_90_seeds8_15_yardstick.json
+    ours (β 0.5) on three image strips (features.parts 3), seeds 0-7: data/metrics/strips_kept_yardstick.json
+    ours (β 0.5) with turns on the spot, seeds 0-7: data/metrics/turns_yardstick.json
+    ours (β 0.5) with agent.epsilon_min 0.02, seeds 0-7: data/metrics/epsilon_min_02_yardstick.json
+    ours (β 0.5) ranking its kept Q by arrivals alone, seeds 0-7: data/metrics/ranked_by_arrivals_yardstick.json
+    ours (β 0.5) ranking its kept Q by arrivals alone, seeds 8-15: data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json
+    ours (β 0.5) keeping its last θ (train.select last), seeds 0-7: data/metrics/last_policy_yardstick.json
+    ours (β 0.5) keeping its last θ, seeds 8-15: data/metrics/last_policy_seeds8_15_yardstick.json
     ours without advantage learning (β 0), seeds 0-7: data/metrics/no_advantage_yardstick.json
     ours without advantage learning, seeds 8-15: data/metrics/no_advantage_seeds8_15_yardstick.json
     ours with ε at its floor after 90 arrivals (β 0), seeds 0-7: data/metrics/epsilon_90_arrivals_yardstick.json
@@ -327,9 +331,10 @@ analyze:
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the same seed sets in one order
     ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
-    calibrate.psi_margin 0.9, seeds 0-15: [data/metrics/psi_margin_90_yardstick.json, data/metrics/psi_margin_90_seeds8_15_yardstick.json]
-    the kept Q ranked by arrivals alone, seeds 0-15: [data/metrics/ranked_by_arrivals_yardstick.json, data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json]
-    keeping the last θ, seeds 0-15: [data/metrics/last_policy_yardstick.json, data/metrics/last_policy_seeds8_15_yardstick.json]
+    agent.advantage_gap 0.5, seeds 0-15: [data/metrics/advantage_05_yardstick.json, data/metrics/advantage_05_seeds8_15_yardstick.json]
+    calibrate.psi_margin 0.9 (β 0.5), seeds 0-15: [data/metrics/psi_margin_90_yardstick.json, data/metrics/psi_margin_90_seeds8_15_yardstick.json]
+    the kept Q ranked by arrivals alone (β 0.5), seeds 0-15: [data/metrics/ranked_by_arrivals_yardstick.json, data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json]
+    keeping the last θ (β 0.5), seeds 0-15: [data/metrics/last_policy_yardstick.json, data/metrics/last_policy_seeds8_15_yardstick.json]
     without advantage learning (β 0), seeds 0-15: [data/metrics/no_advantage_yardstick.json, data/metrics/no_advantage_seeds8_15_yardstick.json]
     ε at its floor after 90 arrivals (β 0), seeds 0-15: [data/metrics/epsilon_90_arrivals_yardstick.json, data/metrics/epsilon_90_arrivals_seeds8_15_yardstick.json]
     ε at its floor after 25 arrivals (β 0), seeds 0-15: [data/metrics/epsilon_25_arrivals_yardstick.json, data/metrics/epsilon_25_arrivals_seeds8_15_yardstick.json]
