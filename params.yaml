@@ -305,6 +305,7 @@ analyze:
                                    #   rows marked β 0.5 ran with the narrower gap ours had before 0.9)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
+    ours with a turn to the left on the spot, seeds 0-7: data/metrics/turn_left_yardstick.json
     ours with agent.advantage_gap 0.5, seeds 0-7: data/metrics/advantage_05_yardstick.json
     ours with agent.advantage_gap 0.5, seeds 8-15: data/metrics/advantage_05_seeds8_15_yardstick.json
     ours (β 0.5) with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
