@@ -60,6 +60,7 @@ stages:
     params:
       - world
       - features
+      - actions
       - agent
       - reward
       - termination
@@ -119,6 +120,7 @@ stages:
     params:
       - world
       - features
+      - actions
       - agent
       - reward
       - termination
@@ -157,6 +159,7 @@ stages:
     params:
       - world
       - features
+      - actions
       - agent
       - reward
       - termination
@@ -196,6 +199,7 @@ stages:
       - data/heldout/yardstick.json
     params:
       - world
+      - actions                      # the deep baselines act with ours' set
       - features                     # not agent: no baseline asks ours' learner (tests/test_baselines.py)
       - reward
       - termination
@@ -238,6 +242,7 @@ stages:
     params:
       - world
       - calibrate
+      - actions
       - agent
       - reward
       - termination

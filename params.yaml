@@ -44,9 +44,9 @@ world:
     wheel_speeds:                  # [left, right] in rad/s
       Left_Forward: [1.0, 4.0]     # turns 12.4 deg while moving 9.4 mm
       Right_Forward: [4.0, 1.0]
-      Go_Forward: [4.0, 4.0]       # ours, an option: Turn_Left [-1.5, 1.5], Turn_Right [1.5, -1.5]
-                                   #   turn on the spot as fast as the arcs turn (docs/notebook.md,
-                                   #   2026-12-22: turns on the spot)
+      Go_Forward: [4.0, 4.0]
+      Turn_Left: [-1.5, 1.5]       # ours: turns on the spot, 12.4 deg a step as the arcs turn; a
+      Turn_Right: [1.5, -1.5]      #   configuration acts with those `actions` lists (below)
     control_period: 0.5            # ours: seconds each action is held
     physics_timestep: 0.05         # ours: PhysX step, 10 per control period
   home: {x: 0.85, y: 0.72, yaw_deg: 45.0}       # ours: the home point the stored views face
@@ -91,6 +91,11 @@ calibrate:                         # ours: how psi and psi' are measured (the pa
 
 # ---- the learner: our configuration (the default run); `paper` below is the paper as written.
 # Values marked "ours" differ from or add to the paper; README, "Ours against the paper", says why.
+actions: [Left_Forward, Right_Forward, Go_Forward]   # A, section IV-D; an option of ours, Turn_Left
+                                   #   after them: SPL 0.67 against 0.59 on 16 seeds, held-out success
+                                   #   91 % against 94 % (docs/notebook.md, 2026-12-23: a turn to the
+                                   #   left on sixteen seeds); both turns: the greedy policy turns back
+                                   #   and forth (2026-12-22: turns on the spot)
 agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   gamma: 0.98                      # ours (paper: 1, section V-A)
   lambda: 0.9                      # ours (paper: 0.8, section V-A)
@@ -156,6 +161,7 @@ starts:                            # where a training episode begins (section V:
   clearance: 0.02                  # ours: room between the robot and any wall or object
 
 paper:                             # the paper exactly as written (overrides of ours' sections above)
+  actions: [Left_Forward, Right_Forward, Go_Forward]   # section IV-D
   features: {parts: 1}             # section IV-K: the whole image's histograms
   agent: {gamma: 1.0, lambda: 0.8, alpha0: 0.0001, temperature: 1.0, traces: accumulating,
           update: paper, theta_init: 1.0, centring: false, pessimistic_init: false,
@@ -253,6 +259,7 @@ study:                             # ours against its variants, ranked (homing/e
     fixed_start: {starts: {rule: fixed}}                       # section V: every episode from the training start
     episodes_clock: {agent: {schedule_clock: episodes}}        # section V-B: schedules by the episode number
     no_advantage: {agent: {advantage_gap: 0.0}}                # Fig. 3's TD error, no advantage learning
+    turn_left: {actions: [Left_Forward, Right_Forward, Go_Forward, Turn_Left]}   # ours, an option: a turn on the spot
   sweeps:                          # the paper's future work (section VII): a variant per value
     lambda: {key: agent.lambda, values: [0.0, 0.5, 0.8, 0.95]}   # lambda_0 ... (ours: 0.9)
     m: {key: termination.views, values: {"3": [1, 3, 5], "5": [1, 2, 3, 4, 5]}}  # views within
@@ -306,6 +313,7 @@ analyze:
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
     ours with a turn to the left on the spot, seeds 0-7: data/metrics/turn_left_yardstick.json
+    ours with a turn to the left on the spot, seeds 8-15: data/metrics/turn_left_seeds8_15_yardstick.json
     ours with agent.advantage_gap 0.5, seeds 0-7: data/metrics/advantage_05_yardstick.json
     ours with agent.advantage_gap 0.5, seeds 8-15: data/metrics/advantage_05_seeds8_15_yardstick.json
     ours (β 0.5) with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
@@ -332,6 +340,7 @@ analyze:
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the same seed sets in one order
     ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
+    a turn to the left on the spot, seeds 0-15: [data/metrics/turn_left_yardstick.json, data/metrics/turn_left_seeds8_15_yardstick.json]
     agent.advantage_gap 0.5, seeds 0-15: [data/metrics/advantage_05_yardstick.json, data/metrics/advantage_05_seeds8_15_yardstick.json]
     calibrate.psi_margin 0.9 (β 0.5), seeds 0-15: [data/metrics/psi_margin_90_yardstick.json, data/metrics/psi_margin_90_seeds8_15_yardstick.json]
     the kept Q ranked by arrivals alone (β 0.5), seeds 0-15: [data/metrics/ranked_by_arrivals_yardstick.json, data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json]

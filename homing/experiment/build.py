@@ -92,12 +92,14 @@ def build_experiment(
     seed: int,
     learn_sigma: bool,
 ) -> Experiment:
-    """Everything one trial or evaluation runs, from its typed spec."""
+    """Everything one trial or evaluation runs, from its typed spec; its world has the
+    variant's actions (``Variant.actions``)."""
     from homing.experiment.task import JDMTask
     from homing.sim import make_env
     from homing.sim import snapshots as snaps
     from homing.sim.scene import layout
 
+    world = world.model_copy(update={"actions": world.actions.only(variant.actions)})
     images, meta = snaps.load(snapshots)
     images, views = (
         used_views(variant, images),

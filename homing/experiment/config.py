@@ -1,7 +1,7 @@
 """params.yaml as one typed model: each section one type, validated once at a stage's start.
 
-``agent``, ``reward``, ``termination`` and ``starts`` hold *our* configuration (the default
-run); the ``paper`` section holds the overrides that turn it into the paper exactly as written. A
+``actions``, ``agent``, ``reward``, ``termination`` and ``starts`` hold *our* configuration (the
+default run); the ``paper`` section holds the overrides that turn it into the paper as written. A
 variant (``ours``, ``paper``, or one of the study's) is ours with a set of overrides applied. The
 library types (``SarsaConfig``, ``RewardConfig``, ``FeaturesConfig``, ``WorldConfig``, ...) are
 the sections themselves; the stage sections below are all ours, so every value is required.
@@ -14,8 +14,9 @@ import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import AfterValidator, Field, field_validator, model_validator
 
+from homing.actions import ACTIONS, TURNS, action_set
 from homing.baselines.deep_config import DQNConfig, Kind, PPOConfig
 from homing.errors import ParamsError
 from homing.experiment.calibrate import CalibrateConfig
@@ -46,9 +47,27 @@ class TerminationConfig(Strict):
     list it in calibrate.view_subsets."""
 
 
+def checked_actions(names: list[str]) -> list[str]:
+    """The paper's three and any turns on the spot, each once, in index order
+    (``homing.actions.action_set``): the order θ's rows and the logs' names follow."""
+    expected = list(action_set(set(names)))
+    if sorted(names) != sorted(expected):
+        raise ValueError(f"{names}: list {list(ACTIONS)} and optionally {list(TURNS)}, each once")
+    if names != expected:
+        raise ValueError(f"{names}: list them in index order, {expected}")
+    return names
+
+
+ActionNames = Annotated[list[str], AfterValidator(checked_actions)]
+"""A (section IV-D) as a configuration chooses it: names of ``world.actions.wheel_speeds``."""
+
+
 class Variant(Strict):
     """One complete learner configuration: what a trial's result depends on, bar the world."""
 
+    actions: ActionNames = list(ACTIONS)
+    """A (section IV-D): the actions of ``world.actions.wheel_speeds`` this configuration
+    chooses among; by default the paper's three."""
     agent: SarsaConfig
     reward: RewardConfig
     termination: TerminationConfig
@@ -60,6 +79,7 @@ class Variant(Strict):
         """As params.yaml spells it (the runs' fingerprints and the logs' params record); the
         features are recorded beside it, as their own section (``Inputs.recorded``)."""
         return {
+            "actions": list(self.actions),
             "agent": self.agent.recorded(),
             "reward": self.reward.model_dump(),
             "termination": self.termination.model_dump(),
@@ -77,6 +97,8 @@ class Overrides(Strict):
 
     preset: Literal["ours", "paper"] = "ours"
     """Which configuration the changes apply to (the ``paper`` section itself: 'ours')."""
+    actions: list[str] = []
+    """The configuration's action set in place of ours' (``actions``); empty: ours'."""
     agent: dict[str, Any] = {}
     reward: dict[str, Any] = {}
     termination: dict[str, Any] = {}
@@ -484,6 +506,7 @@ class Params(Strict):
     snapshots: SnapshotsConfig
     features: FeaturesConfig
     calibrate: CalibrateConfig
+    actions: ActionNames
     agent: SarsaConfig
     reward: RewardConfig
     termination: TerminationConfig
@@ -511,6 +534,13 @@ class Params(Strict):
     @model_validator(mode="after")
     def _variants_valid(self) -> Params:
         # Every configuration a stage may train is checked up front, with its own key path.
+        speeds = self.world.actions.wheel_speeds
+        for name in ("ours", "paper", *self.study.all_variants()):
+            if missing := [a for a in self.variant(name).actions if a not in speeds]:
+                raise ValueError(
+                    f"variant '{name}': actions {missing} have no wheel speeds; add them to "
+                    "world.actions.wheel_speeds"
+                )
         for name in ("paper", *self.study.all_variants()):
             views = self.variant(name).termination.views
             if views is not None and views not in self.calibrate.view_subsets:
@@ -549,6 +579,7 @@ class Params(Strict):
 
     def ours(self) -> Variant:
         return Variant(
+            actions=self.actions,
             agent=self.agent,
             reward=self.reward,
             termination=self.termination,

@@ -198,6 +198,11 @@ class ActionsConfig(Strict):
         """The robot's actions in index order (``homing.actions.action_set``)."""
         return action_set(self.wheel_speeds)
 
+    def only(self, names: list[str]) -> ActionsConfig:
+        """These actions with only ``names`` of them: the set one configuration acts with."""
+        speeds = {a: self.wheel_speeds[a] for a in names}
+        return self.model_copy(update={"wheel_speeds": speeds})
+
     def wheels(self, action: int) -> tuple[float, float]:
         left, right = self.wheel_speeds[self.names[action]]
         return left, right

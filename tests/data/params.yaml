@@ -83,6 +83,7 @@ calibrate:                         # ours: how psi and psi' are measured (the pa
 
 # ---- the learner: our configuration (the default run); `paper` below is the paper as written.
 # Values marked "ours" differ from or add to the paper; README, "Ours against the paper", says why.
+actions: [Left_Forward, Right_Forward, Go_Forward]   # A, section IV-D
 agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   gamma: 0.98                      # ours (paper: 1, section V-A)
   lambda: 0.9                      # ours (paper: 0.8, section V-A)
