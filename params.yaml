@@ -92,10 +92,10 @@ calibrate:                         # ours: how psi and psi' are measured (the pa
 # ---- the learner: our configuration (the default run); `paper` below is the paper as written.
 # Values marked "ours" differ from or add to the paper; README, "Ours against the paper", says why.
 actions: [Left_Forward, Right_Forward, Go_Forward]   # A, section IV-D; an option of ours, Turn_Left
-                                   #   after them: SPL 0.67 against 0.59 on 16 seeds, held-out success
-                                   #   91 % against 94 % (docs/notebook.md, 2026-12-23: a turn to the
-                                   #   left on sixteen seeds); both turns: the greedy policy turns back
-                                   #   and forth (2026-12-22: turns on the spot)
+                                   #   after them: SPL 0.66 against 0.58 on 24 seeds, held-out success
+                                   #   90 % against 93 % (docs/notebook.md, 2026-12-23: a turn to the
+                                   #   left on twenty-four seeds); both turns: the greedy policy turns
+                                   #   back and forth (2026-12-22: turns on the spot)
 agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   gamma: 0.98                      # ours (paper: 1, section V-A)
   lambda: 0.9                      # ours (paper: 0.8, section V-A)
@@ -312,8 +312,10 @@ analyze:
                                    #   rows marked β 0.5 ran with the narrower gap ours had before 0.9)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
+    ours, seeds 16-23: data/metrics/seeds16_23_yardstick.json
     ours with a turn to the left on the spot, seeds 0-7: data/metrics/turn_left_yardstick.json
     ours with a turn to the left on the spot, seeds 8-15: data/metrics/turn_left_seeds8_15_yardstick.json
+    ours with a turn to the left on the spot, seeds 16-23: data/metrics/turn_left_seeds16_23_yardstick.json
     ours with agent.advantage_gap 0.5, seeds 0-7: data/metrics/advantage_05_yardstick.json
     ours with agent.advantage_gap 0.5, seeds 8-15: data/metrics/advantage_05_seeds8_15_yardstick.json
     ours (β 0.5) with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json

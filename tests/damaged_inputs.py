@@ -108,7 +108,7 @@ def _learner(params, images, gamma: float | None = None):
     from homing.vision import HomingVision
 
     vision = HomingVision(images, params.features, 0.05, params.termination.rule)
-    config = params.agent.sized(vision.n_features, EPISODES, len(params.world.actions.names))
+    config = params.agent.sized(vision.n_features, EPISODES, len(params.actions))
     if gamma is not None:
         config = config.model_copy(update={"gamma": gamma})
     return vision, SarsaLambda(config, rng=np.random.default_rng(0))
