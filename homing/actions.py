@@ -16,6 +16,18 @@ forward arc moves the robot on, so at the door it circles; a turn costs no path 
 metres). docs/notebook.md, 2026-12-22: a turn on the spot, measured."""
 
 
+def misnamed(names: set[str] | dict | list) -> str | None:
+    """Why ``names`` are not the paper's three and optionally the turns; None if they are."""
+    unknown = sorted(set(names) - set(ACTIONS) - set(TURNS))
+    missing = sorted(set(ACTIONS) - set(names))
+    if unknown or missing:
+        return (
+            f"unknown actions {unknown}, missing {missing}; expected {list(ACTIONS)}"
+            f" and optionally {list(TURNS)}"
+        )
+    return None
+
+
 def action_set(names: set[str] | dict) -> tuple[str, ...]:
     """The paper's actions, then the turns among ``names``: the order of the action indices."""
     return ACTIONS + tuple(t for t in TURNS if t in names)

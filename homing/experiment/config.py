@@ -16,7 +16,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, Field, field_validator, model_validator
 
-from homing.actions import ACTIONS, TURNS, action_set
+from homing.actions import ACTIONS, action_set, misnamed
 from homing.baselines.deep_config import DQNConfig, Kind, PPOConfig
 from homing.errors import ParamsError
 from homing.experiment.calibrate import CalibrateConfig
@@ -50,9 +50,11 @@ class TerminationConfig(Strict):
 def checked_actions(names: list[str]) -> list[str]:
     """The paper's three and any turns on the spot, each once, in index order
     (``homing.actions.action_set``): the order θ's rows and the logs' names follow."""
+    if problem := misnamed(names):
+        raise ValueError(f"{names}: {problem}, each once")
+    if len(set(names)) != len(names):
+        raise ValueError(f"{names}: list the actions each once")
     expected = list(action_set(set(names)))
-    if sorted(names) != sorted(expected):
-        raise ValueError(f"{names}: list {list(ACTIONS)} and optionally {list(TURNS)}, each once")
     if names != expected:
         raise ValueError(f"{names}: list them in index order, {expected}")
     return names
@@ -536,14 +538,14 @@ class Params(Strict):
         # Every configuration a stage may train is checked up front, with its own key path.
         speeds = self.world.actions.wheel_speeds
         for name in ("ours", "paper", *self.study.all_variants()):
-            if missing := [a for a in self.variant(name).actions if a not in speeds]:
+            v = self.variant(name)
+            if missing := [a for a in v.actions if a not in speeds]:
                 raise ValueError(
                     f"variant '{name}': actions {missing} have no wheel speeds; add them to "
                     "world.actions.wheel_speeds"
                 )
-        for name in ("paper", *self.study.all_variants()):
-            views = self.variant(name).termination.views
-            if views is not None and views not in self.calibrate.view_subsets:
+            views = v.termination.views
+            if name != "ours" and views is not None and views not in self.calibrate.view_subsets:
                 raise ValueError(
                     f"variant '{name}': termination.views {views} is not calibrated; add it "
                     "to calibrate.view_subsets"

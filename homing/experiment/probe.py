@@ -150,7 +150,7 @@ def probe(
     }
     arena = {**x.arena, "start": {"x": pose[0], "y": pose[1], "yaw": pose[2]}}
     meta = RunMeta(
-        recorded, p.seed, arena, x.world.actions.names, step_period=world.actions.control_period
+        recorded, p.seed, arena, x.world.actions.names, step_period=x.world.actions.control_period
     )
     rng = np.random.default_rng([p.seed, trial])
     with RunRecorder(root, meta, **params.train.log.model_dump()).episode(trial, 0) as log:

@@ -13,7 +13,7 @@ from typing import Annotated, Literal
 import pydantic
 from pydantic import Field
 
-from homing.actions import ACTIONS, TURNS, action_set
+from homing.actions import action_set, misnamed
 from homing.params import Strict
 
 Positive = Annotated[float, Field(gt=0)]
@@ -173,13 +173,8 @@ class ActionsConfig(Strict):
     @pydantic.field_validator("wheel_speeds")
     @classmethod
     def _paper_actions(cls, v: dict[str, list[float]]) -> dict[str, list[float]]:
-        unknown = sorted(set(v) - set(ACTIONS) - set(TURNS))
-        missing = sorted(set(ACTIONS) - set(v))
-        if unknown or missing:
-            raise ValueError(
-                f"unknown actions {unknown}, missing {missing}; expected {list(ACTIONS)}"
-                f" and optionally {list(TURNS)}"
-            )
+        if problem := misnamed(v):
+            raise ValueError(problem)
         return v
 
     @pydantic.model_validator(mode="after")
