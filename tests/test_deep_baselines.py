@@ -177,6 +177,24 @@ def test_the_cnn_policy_drives_the_real_env_through_reset_and_act(small, tmp_pat
     assert np.isfinite(ret)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["ppo_mlp", "dqn_mlp", "ppo_cnn"])
+def test_the_policy_acts_as_sb3s_greedy_predict(small, tmp_path, kind):
+    # DeepPolicy.act skips predict's conversions; on 64 observations of the kind's own space
+    # it must return predict's action every time.
+    algo = deep.DQNConfig() if kind == "dqn_mlp" else deep.PPOConfig()
+    start = behind(view_poses(small.views)[3], 0.10, 40.0)
+    spec = spec_for(small, tmp_path / kind, kind, algo, 64, start, 20)
+    env, _ = deep.make_training_env(spec)
+    model = deep._model(spec, env)
+    env.observation_space.seed(0)
+    obs = [env.observation_space.sample() for _ in range(64)]
+    expected = [int(model.predict(o, deterministic=True)[0]) for o in obs]
+    policy = deep.DeepPolicy(model, kind, lambda o, info: o)
+    assert [policy.act(o, {}) for o in obs] == expected
+    env.close()
+
+
 # ---- params: one line naming the key -------------------------------------------------------
 
 

@@ -208,13 +208,20 @@ class DeepPolicy:
 
     def __init__(self, model, kind: Kind, encode):
         self.model, self.kind, self._encode = model, kind, encode
+        model.policy.set_training_mode(False)
 
     def reset(self) -> None:
         pass
 
     def act(self, obs: np.ndarray, info: dict) -> int:
-        action, _ = self.model.predict(self._encode(obs, info), deterministic=True)
-        return int(action)
+        # The greedy action ``model.predict(deterministic=True)`` returns (same bits), without
+        # predict's per-call checks and conversions: 0.1-0.4 ms less a step, 25-50 % of it
+        # (docs/notebook.md, 2026-12-23: the deep baselines' greedy action).
+        import torch
+
+        with torch.no_grad():
+            batch = torch.as_tensor(self._encode(obs, info)[None])
+            return int(self.model.policy._predict(batch, deterministic=True))
 
 
 def saved_steps(out: Path) -> list[int]:
