@@ -316,6 +316,7 @@ analyze:
     ours with a turn to the left on the spot, seeds 0-7: data/metrics/turn_left_yardstick.json
     ours with a turn to the left on the spot, seeds 8-15: data/metrics/turn_left_seeds8_15_yardstick.json
     ours with a turn to the left on the spot, seeds 16-23: data/metrics/turn_left_seeds16_23_yardstick.json
+    ours with agent.advantage_gap 0.97, seeds 0-7: data/metrics/advantage_097_yardstick.json
     ours with agent.advantage_gap 0.5, seeds 0-7: data/metrics/advantage_05_yardstick.json
     ours with agent.advantage_gap 0.5, seeds 8-15: data/metrics/advantage_05_seeds8_15_yardstick.json
     ours (β 0.5) with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
