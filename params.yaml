@@ -91,11 +91,12 @@ calibrate:                         # ours: how psi and psi' are measured (the pa
 
 # ---- the learner: our configuration (the default run); `paper` below is the paper as written.
 # Values marked "ours" differ from or add to the paper; README, "Ours against the paper", says why.
-actions: [Left_Forward, Right_Forward, Go_Forward]   # A, section IV-D; an option of ours, Turn_Left
-                                   #   after them: SPL 0.66 against 0.58 on 24 seeds, held-out success
-                                   #   90 % against 93 % (docs/notebook.md, 2026-12-23: a turn to the
-                                   #   left on twenty-four seeds); both turns: the greedy policy turns
-                                   #   back and forth (2026-12-22: turns on the spot)
+actions: [Left_Forward, Right_Forward, Go_Forward, Turn_Left]   # A, section IV-D: the paper's
+                                   #   three; ours adds Turn_Left after them: with beta 0.97, SPL 0.68
+                                   #   against the three's 0.59 on 16 seeds, held-out success 93 %
+                                   #   against 94 % (docs/notebook.md, 2026-12-23: a turn to the left
+                                   #   at beta 0.97); both turns: the greedy policy turns back and
+                                   #   forth (2026-12-22: turns on the spot)
 agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   gamma: 0.98                      # ours (paper: 1, section V-A)
   lambda: 0.9                      # ours (paper: 0.8, section V-A)
@@ -113,9 +114,10 @@ agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
   epsilon_miss_window: 0           # ours, an option: W > 0 keeps epsilon >= epsilon0 x the share of
                                    #   the last W episodes that missed home (0: off; docs/notebook.md,
                                    #   2026-12-17: epsilon that rises when arrivals stop)
-  advantage_gap: 0.9               # ours: beta of advantage learning (Baird 1999; Bellemare et al. 2016):
+  advantage_gap: 0.97              # ours: beta of advantage learning (Baird 1999; Bellemare et al. 2016):
                                    #   delta -= beta (max_b Q(s, b) - Q(s, a)); 0: Fig. 3's Sarsa error
-                                   #   (0.5 measured: docs/notebook.md, 2026-12-22: a wider action gap)
+                                   #   (0.5, 0.9 measured: docs/notebook.md, 2026-12-22: a wider action
+                                   #   gap; 2026-12-23: a turn to the left at beta 0.97)
                                    #   (docs/notebook.md, 2026-12-17: advantage learning on sixteen seeds)
   schedule_clock: arrivals         # ours: eps and alpha fall with the episodes that reached home (the
                                    #   paper's 'episodes': "through episodes", section V-B); over 16 seeds
@@ -259,7 +261,7 @@ study:                             # ours against its variants, ranked (homing/e
     fixed_start: {starts: {rule: fixed}}                       # section V: every episode from the training start
     episodes_clock: {agent: {schedule_clock: episodes}}        # section V-B: schedules by the episode number
     no_advantage: {agent: {advantage_gap: 0.0}}                # Fig. 3's TD error, no advantage learning
-    turn_left: {actions: [Left_Forward, Right_Forward, Go_Forward, Turn_Left]}   # ours, an option: a turn on the spot
+    three_actions: {actions: [Left_Forward, Right_Forward, Go_Forward]}   # the paper's three, no turn on the spot
   sweeps:                          # the paper's future work (section VII): a variant per value
     lambda: {key: agent.lambda, values: [0.0, 0.5, 0.8, 0.95]}   # lambda_0 ... (ours: 0.9)
     m: {key: termination.views, values: {"3": [1, 3, 5], "5": [1, 2, 3, 4, 5]}}  # views within
@@ -308,15 +310,17 @@ analyze:
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
   animation_frames: 64             # about this many frames in all (2.6 MB for the committed run; docs/notebook.md)
   compare:                         # other runs on the yardstick: label (<= 64 characters) -> their evaluate metrics JSON
-                                   #   (rows marked β 0 ran before advantage learning and keep their last θ;
-                                   #   rows marked β 0.5 ran with the narrower gap ours had before 0.9)
+                                   #   (rows marked β 0, 0.5 or 0.9 ran with that action gap and the paper's
+                                   #   three actions only; β 0 rows also keep their last θ)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
-    ours, seeds 16-23: data/metrics/seeds16_23_yardstick.json
-    ours with a turn to the left on the spot, seeds 0-7: data/metrics/turn_left_yardstick.json
-    ours with a turn to the left on the spot, seeds 8-15: data/metrics/turn_left_seeds8_15_yardstick.json
-    ours with a turn to the left on the spot, seeds 16-23: data/metrics/turn_left_seeds16_23_yardstick.json
-    ours with agent.advantage_gap 0.97, seeds 0-7: data/metrics/advantage_097_yardstick.json
+    ours with the paper's three actions, seeds 0-7: data/metrics/three_actions_yardstick.json
+    ours with agent.advantage_gap 0.9 (and the turn), seeds 0-7: data/metrics/advantage_09_yardstick.json
+    ours with agent.advantage_gap 0.9 (and the turn), seeds 8-15: data/metrics/advantage_09_seeds8_15_yardstick.json
+    ours with agent.advantage_gap 0.9 (and the turn), seeds 16-23: data/metrics/advantage_09_seeds16_23_yardstick.json
+    ours with three actions (β 0.9), seeds 0-7: data/metrics/three_actions_beta_09_yardstick.json
+    ours with three actions (β 0.9), seeds 8-15: data/metrics/three_actions_beta_09_seeds8_15_yardstick.json
+    ours with three actions (β 0.9), seeds 16-23: data/metrics/three_actions_beta_09_seeds16_23_yardstick.json
     ours with agent.advantage_gap 0.5, seeds 0-7: data/metrics/advantage_05_yardstick.json
     ours with agent.advantage_gap 0.5, seeds 8-15: data/metrics/advantage_05_seeds8_15_yardstick.json
     ours (β 0.5) with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
@@ -343,8 +347,9 @@ analyze:
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the same seed sets in one order
     ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
-    a turn to the left on the spot, seeds 0-15: [data/metrics/turn_left_yardstick.json, data/metrics/turn_left_seeds8_15_yardstick.json]
-    agent.advantage_gap 0.5, seeds 0-15: [data/metrics/advantage_05_yardstick.json, data/metrics/advantage_05_seeds8_15_yardstick.json]
+    three actions (β 0.9), seeds 0-15: [data/metrics/three_actions_beta_09_yardstick.json, data/metrics/three_actions_beta_09_seeds8_15_yardstick.json]
+    agent.advantage_gap 0.9 (and the turn), seeds 0-15: [data/metrics/advantage_09_yardstick.json, data/metrics/advantage_09_seeds8_15_yardstick.json]
+    agent.advantage_gap 0.5 (three actions), seeds 0-15: [data/metrics/advantage_05_yardstick.json, data/metrics/advantage_05_seeds8_15_yardstick.json]
     calibrate.psi_margin 0.9 (β 0.5), seeds 0-15: [data/metrics/psi_margin_90_yardstick.json, data/metrics/psi_margin_90_seeds8_15_yardstick.json]
     the kept Q ranked by arrivals alone (β 0.5), seeds 0-15: [data/metrics/ranked_by_arrivals_yardstick.json, data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json]
     keeping the last θ (β 0.5), seeds 0-15: [data/metrics/last_policy_yardstick.json, data/metrics/last_policy_seeds8_15_yardstick.json]
