@@ -314,6 +314,7 @@ analyze:
                                    #   three actions only; β 0 rows also keep their last θ)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
+    ours, seeds 16-23: data/metrics/seeds16_23_yardstick.json
     ours with the paper's three actions, seeds 0-7: data/metrics/three_actions_yardstick.json
     ours with agent.advantage_gap 0.9 (and the turn), seeds 0-7: data/metrics/advantage_09_yardstick.json
     ours with agent.advantage_gap 0.9 (and the turn), seeds 8-15: data/metrics/advantage_09_seeds8_15_yardstick.json
