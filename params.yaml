@@ -310,8 +310,9 @@ analyze:
   animation_episodes: [1, -1]      # training episodes of trial 0 in learning.gif (-1: the last)
   animation_frames: 64             # about this many frames in all (2.6 MB for the committed run; docs/notebook.md)
   compare:                         # other runs on the yardstick: label (<= 64 characters) -> their evaluate metrics JSON
-                                   #   (rows marked β 0, 0.5 or 0.9 ran with that action gap and the paper's
-                                   #   three actions only; β 0 rows also keep their last θ)
+                                   #   (rows marked β 0, 0.5 or 0.9 ran with that action gap and with the
+                                   #   paper's three actions but for the turns they name; β 0 rows also
+                                   #   keep their last θ)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
     ours, seeds 16-23: data/metrics/seeds16_23_yardstick.json
@@ -322,8 +323,8 @@ analyze:
     ours with three actions (β 0.9), seeds 0-7: data/metrics/three_actions_beta_09_yardstick.json
     ours with three actions (β 0.9), seeds 8-15: data/metrics/three_actions_beta_09_seeds8_15_yardstick.json
     ours with three actions (β 0.9), seeds 16-23: data/metrics/three_actions_beta_09_seeds16_23_yardstick.json
-    ours with agent.advantage_gap 0.5, seeds 0-7: data/metrics/advantage_05_yardstick.json
-    ours with agent.advantage_gap 0.5, seeds 8-15: data/metrics/advantage_05_seeds8_15_yardstick.json
+    ours with three actions (β 0.5), seeds 0-7: data/metrics/advantage_05_yardstick.json
+    ours with three actions (β 0.5), seeds 8-15: data/metrics/advantage_05_seeds8_15_yardstick.json
     ours (β 0.5) with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_yardstick.json
     ours (β 0.5) with calibrate.psi_margin 0.9, seeds 8-15: data/metrics/psi_margin_90_seeds8_15_yardstick.json
     ours (β 0.5) on three image strips (features.parts 3), seeds 0-7: data/metrics/strips_kept_yardstick.json
