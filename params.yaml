@@ -347,10 +347,11 @@ analyze:
     ours on three image strips (β 0), seeds 8-15: data/metrics/strips_seeds8_15_yardstick.json
   pooled:                          # one configuration's seed sets pooled (data/metrics/pooled.json):
                                    #   label -> its runs' evaluate metrics; each label is set against the
-                                   #   first one by seed, so each lists the same seed sets in one order
-    ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
-    three actions (β 0.9), seeds 0-15: [data/metrics/three_actions_beta_09_yardstick.json, data/metrics/three_actions_beta_09_seeds8_15_yardstick.json]
-    agent.advantage_gap 0.9 (and the turn), seeds 0-15: [data/metrics/advantage_09_yardstick.json, data/metrics/advantage_09_seeds8_15_yardstick.json]
+                                   #   first one by seed, so each lists the first one's seed sets (or the
+                                   #   first k of them) in its order
+    ours, seeds 0-23: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json, data/metrics/seeds16_23_yardstick.json]
+    three actions (β 0.9), seeds 0-23: [data/metrics/three_actions_beta_09_yardstick.json, data/metrics/three_actions_beta_09_seeds8_15_yardstick.json, data/metrics/three_actions_beta_09_seeds16_23_yardstick.json]
+    agent.advantage_gap 0.9 (and the turn), seeds 0-23: [data/metrics/advantage_09_yardstick.json, data/metrics/advantage_09_seeds8_15_yardstick.json, data/metrics/advantage_09_seeds16_23_yardstick.json]
     agent.advantage_gap 0.5 (three actions), seeds 0-15: [data/metrics/advantage_05_yardstick.json, data/metrics/advantage_05_seeds8_15_yardstick.json]
     calibrate.psi_margin 0.9 (β 0.5), seeds 0-15: [data/metrics/psi_margin_90_yardstick.json, data/metrics/psi_margin_90_seeds8_15_yardstick.json]
     the kept Q ranked by arrivals alone (β 0.5), seeds 0-15: [data/metrics/ranked_by_arrivals_yardstick.json, data/metrics/ranked_by_arrivals_seeds8_15_yardstick.json]

@@ -104,3 +104,16 @@ def test_a_listed_file_that_is_missing_is_one_line(tmp_path, params):
     analyze = params.analyze.model_copy(update={"pooled": {"ours": [str(gone)]}})
     with pytest.raises(HomingError, match=r"gone\.json: listed in analyze\.pooled under 'ours'"):
         pooled_runs(params.model_copy(update={"analyze": analyze}))
+
+
+def test_fewer_seed_sets_are_paired_with_the_references_first_ones():
+    runs = {
+        "ours": [metrics(A0, A0, A0), metrics(A1, A1, A1)],
+        "first set only": [metrics(B0, B0, B0)],
+        "second set only": [metrics(B1[:4], B1[:4], B1[:4])],
+    }
+    out = pooled(runs, 0.95, 2000, 7)
+    d = out["first set only"]["difference"]
+    assert d["trials"] == 8
+    assert d["spl"] == interval(np.subtract(B0, A0), 0.95, 2000, 7).as_dict()
+    assert "difference" not in out["second set only"]

@@ -22,8 +22,13 @@ TARGETS = {
     "heldout_success_low": 0.80,
     "heldout_spl": 0.60,
     "catchment": 0.85,
+    "home_last": 0.95,
+    "train_steps_factor": 1.5,
+    "train_steps_base": 590_861,
 }
-"""The project's targets on the yardstick (greedy policy, held-out starts and catchment grid)."""
+"""The project's targets: on the yardstick (greedy policy, held-out starts and catchment grid),
+each trial's share home in its last training episodes from the training start, and the env
+steps of training (a factor of a base)."""
 
 
 def _ci(e: dict | None, pct: bool = True, fmt: str = ".2f") -> str:
@@ -147,9 +152,10 @@ def render(
         "|---|---|---|",
         f"| every trial converges | {train['converged_trials']}/{n}{_possible(train, w)} | "
         f"{_yes(train['converged_trials'] == n)} |",
-        f"| the final policy reaches home from the training start in at least 7 of 8 trials | "
+        f"| the final policy reaches home from the training start in every trial | "
         f"{f.get('training_start_successes', '–')}/{n} (greedy {g.get('training_start_successes', '–')}/{n}) | "
-        f"{_yes(f.get('training_start_successes', 0) >= math.ceil(7 * n / 8))} |",
+        f"{_yes(f.get('training_start_successes', 0) == n)} |",
+        _train_steps_row(train, next(iter(tr.values()))["episodes"]),
         f"| last {w} episodes at most 2× the shortest path | {_ci(meta.get('last_over_shortest'), False)}× | "
         f"{_yes(last / sp <= 2)} |",
     ]
@@ -244,10 +250,35 @@ def _yardstick_targets(
         f"{_yes(gh.get('false_terminations', 1) == 0)} |",
         f"| catchment: greedy gets home from at least {_pct(t['catchment'])} of the grid's poses{bar} | "
         f"{_catchment_cell(catch, n)} | {_short(share['mean'] if share else None, t['catchment'])} |",
-        f"| every trial stable (its last {stab['window']} training episodes from the training start) | {stab['stable_trials']}/{n} | "
-        f"{_yes(stab['stable_trials'] == n)} |",
+        _home_last_row(stab, n),
     ]
     return rows
+
+
+def _train_steps_row(train: dict, episodes: int) -> str:
+    """Training within its budget of env steps."""
+    factor, base = TARGETS["train_steps_factor"], TARGETS["train_steps_base"]
+    steps = train["total_steps"]
+    return (
+        f"| training: {episodes} episodes a trial, in at most {factor:g} × {base:,} env steps | "
+        f"{steps:,} ({steps / base:.2f} × {base:,}) | "
+        f"{_yes(steps <= factor * base)} |"
+    )
+
+
+def _home_last_row(stab: dict, n: int) -> str:
+    """Every trial home in at least TARGETS["home_last"] of its last training episodes."""
+    target = TARGETS["home_last"]
+    shares = {k: t.get("home_share") for k, t in stab["trials"].items()}
+    short = {k: v for k, v in shares.items() if v is None or v < target}
+    met = f"{n - len(short)}/{n}"
+    if short:
+        met += " (" + ", ".join(f"trial {k}: {_pct(v)}" for k, v in short.items()) + ")"
+    return (
+        f"| every trial home in at least {_pct(target)} of its last {stab['window']} training "
+        f"episodes from the training start | {met} | "
+        f"{'yes' if not short else f'**no**: {len(short)} of {n} short'} |"
+    )
 
 
 def _comparison(train: dict, evaluate: dict, compare: dict[str, dict | None]) -> list[str]:
@@ -293,8 +324,9 @@ def _pooled(pooled: dict[str, dict]) -> list[str]:
         "",
         "Each configuration's runs on several seed sets, measured on the same yardstick, as one "
         "sample of trials (`analyze.pooled`). Δ: the difference to the first row, "
-        f"`{reference}`, paired by seed (trial by trial); an interval that excludes 0 is a "
-        "resolved difference.",
+        f"`{reference}`, paired by seed (trial by trial; a configuration run on fewer seed sets "
+        "is paired with the first row's trials on those sets, their count in brackets); an "
+        "interval that excludes 0 is a resolved difference.",
         "",
         "| configuration | runs | trials | greedy: success from the held-out starts | greedy: SPL | "
         "catchment | training start reached (greedy) | stable trials | Δ success | Δ SPL | "
@@ -304,9 +336,10 @@ def _pooled(pooled: dict[str, dict]) -> list[str]:
     for label, e in pooled.items():
         d = e.get("difference")
         if d:
-            against = (
-                f"{_points(d['success'])} | {_points(d['spl'], False)} | {_points(d['catchment'])}"
-            )
+            paired = d.get("trials", e["trials"])
+            fewer = f" ({paired} trials)" if paired < pooled[reference]["trials"] else ""
+            cells = (_points(d["success"]), _points(d["spl"], False), _points(d["catchment"]))
+            against = " | ".join(c + fewer for c in cells)
         else:
             against = ("the reference" if label == reference else "not paired") + " | | "
         lines.append(

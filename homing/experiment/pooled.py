@@ -5,8 +5,9 @@ Eight trials give wide intervals; the same configuration trained on other seeds 
 the same yardstick adds trials. A trial is the unit that varies (``homing.experiment.stats``),
 so pooling concatenates the runs' per-trial figures and bootstraps them together. A paired
 difference against the reference configuration (the first one listed) subtracts trial by trial:
-it needs every configuration's runs to list the same seed sets in the same order
-(``analyze.pooled``), and is left out where two runs at one position hold other trial counts.
+it needs every configuration's runs to list the reference's seed sets in the same order
+(``analyze.pooled``); one that lists only the first k of them is paired with those k, and one
+whose runs hold other trial counts than the reference's at the same positions is not paired.
 """
 
 from __future__ import annotations
@@ -59,7 +60,6 @@ def pooled(
         return {}
     reference = next(iter(per))
     counts = [len(f["success"]) for f in per[reference]]
-    ref = joined(per[reference])
     out: dict[str, dict[str, Any]] = {}
     for label, files in per.items():
         mine = joined(files)
@@ -70,9 +70,11 @@ def pooled(
             "training_start_successes": int(np.nansum(mine["training_start"])),
             "stable_trials": int(np.nansum(mine["stable"])),
         }
-        if label != reference and [len(f["success"]) for f in files] == counts:
+        if label != reference and [len(f["success"]) for f in files] == counts[: len(files)]:
+            ref = joined(per[reference][: len(files)])  # the seed sets both ran
             entry["difference"] = {
                 "reference": reference,
+                "trials": entry["trials"],
                 **{k: est(mine[k] - ref[k]) for k in MEASURES},
             }
         out[label] = entry
