@@ -317,6 +317,8 @@ analyze:
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
     ours, seeds 16-23: data/metrics/seeds16_23_yardstick.json
     ours with the paper's three actions, seeds 0-7: data/metrics/three_actions_yardstick.json
+    ours with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_turn_yardstick.json
+    ours with calibrate.psi_margin 0.9, seeds 8-15: data/metrics/psi_margin_90_turn_seeds8_15_yardstick.json
     ours with agent.advantage_gap 0.9 (and the turn), seeds 0-7: data/metrics/advantage_09_yardstick.json
     ours with agent.advantage_gap 0.9 (and the turn), seeds 8-15: data/metrics/advantage_09_seeds8_15_yardstick.json
     ours with agent.advantage_gap 0.9 (and the turn), seeds 16-23: data/metrics/advantage_09_seeds16_23_yardstick.json
@@ -350,6 +352,7 @@ analyze:
                                    #   first one by seed, so each lists the first one's seed sets (or the
                                    #   first k of them) in its order
     ours, seeds 0-23: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json, data/metrics/seeds16_23_yardstick.json]
+    calibrate.psi_margin 0.9, seeds 0-15: [data/metrics/psi_margin_90_turn_yardstick.json, data/metrics/psi_margin_90_turn_seeds8_15_yardstick.json]
     three actions (β 0.9), seeds 0-23: [data/metrics/three_actions_beta_09_yardstick.json, data/metrics/three_actions_beta_09_seeds8_15_yardstick.json, data/metrics/three_actions_beta_09_seeds16_23_yardstick.json]
     agent.advantage_gap 0.9 (and the turn), seeds 0-23: [data/metrics/advantage_09_yardstick.json, data/metrics/advantage_09_seeds8_15_yardstick.json, data/metrics/advantage_09_seeds16_23_yardstick.json]
     agent.advantage_gap 0.5 (three actions), seeds 0-15: [data/metrics/advantage_05_yardstick.json, data/metrics/advantage_05_seeds8_15_yardstick.json]
