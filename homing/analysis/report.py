@@ -165,7 +165,9 @@ def render(
         "Where a target is missed: what was tried, run by run, is in "
         "[docs/notebook.md](../docs/notebook.md#2026-12-15--the-committed-run-against-the-targets); "
         "the yardstick, its intervals and the stability measure, and what they cost, in "
-        "[its entry](../docs/notebook.md#2026-12-16--a-held-out-yardstick-the-catchment-map-and-a-stability-measure).",
+        "[its entry](../docs/notebook.md#2026-12-16--a-held-out-yardstick-the-catchment-map-and-a-stability-measure); "
+        "where the last training episodes fail, in "
+        "[another](../docs/notebook.md#2026-12-23--where-the-last-training-episodes-fail-at-the-door-a-few-per-cent-above-ψ).",
         "",
     ]
     lines += _comparison(train, evaluate, compare or {})
