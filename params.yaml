@@ -98,7 +98,9 @@ actions: [Left_Forward, Right_Forward, Go_Forward, Turn_Left]   # A, section IV-
                                    #   at beta 0.97); both turns: the greedy policy turns back and
                                    #   forth (2026-12-22: turns on the spot)
 agent:                             # Sarsa(lambda), sections IV-G..IV-I, Fig. 3
-  gamma: 0.98                      # ours (paper: 1, section V-A)
+  gamma: 0.99                      # ours (paper: 1, section V-A): a horizon 1/(1 - gamma) of 100
+                                   #   steps, past the 58 of the shortest path (0.98 measured:
+                                   #   docs/notebook.md, 2026-12-23: a horizon of 100 steps)
   lambda: 0.9                      # ours (paper: 0.8, section V-A)
   alpha0: 0.003                    # eq. 14; value ours (the paper: "a low learning rate")
   n0: 0.06                         # eq. 14; value ours: alpha halves after ~30 arrivals of 500
@@ -312,13 +314,15 @@ analyze:
   compare:                         # other runs on the yardstick: label (<= 64 characters) -> their evaluate metrics JSON
                                    #   (rows marked β 0, 0.5 or 0.9 ran with that action gap and with the
                                    #   paper's three actions but for the turns they name; β 0 rows also
-                                   #   keep their last θ)
+                                   #   keep their last θ; every row but ours' ran at agent.gamma 0.98)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
-    ours, seeds 16-23: data/metrics/seeds16_23_yardstick.json
+    ours with agent.gamma 0.98, seeds 0-7: data/metrics/gamma_098_yardstick.json
+    ours with agent.gamma 0.98, seeds 8-15: data/metrics/gamma_098_seeds8_15_yardstick.json
+    ours with agent.gamma 0.98, seeds 16-23: data/metrics/gamma_098_seeds16_23_yardstick.json
     ours with the paper's three actions, seeds 0-7: data/metrics/three_actions_yardstick.json
-    ours with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_turn_yardstick.json
-    ours with calibrate.psi_margin 0.9, seeds 8-15: data/metrics/psi_margin_90_turn_seeds8_15_yardstick.json
+    ours (γ 0.98) with calibrate.psi_margin 0.9, seeds 0-7: data/metrics/psi_margin_90_turn_yardstick.json
+    ours (γ 0.98) with calibrate.psi_margin 0.9, seeds 8-15: data/metrics/psi_margin_90_turn_seeds8_15_yardstick.json
     ours with agent.advantage_gap 0.9 (and the turn), seeds 0-7: data/metrics/advantage_09_yardstick.json
     ours with agent.advantage_gap 0.9 (and the turn), seeds 8-15: data/metrics/advantage_09_seeds8_15_yardstick.json
     ours with agent.advantage_gap 0.9 (and the turn), seeds 16-23: data/metrics/advantage_09_seeds16_23_yardstick.json
@@ -351,8 +355,9 @@ analyze:
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the first one's seed sets (or the
                                    #   first k of them) in its order
-    ours, seeds 0-23: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json, data/metrics/seeds16_23_yardstick.json]
-    calibrate.psi_margin 0.9, seeds 0-15: [data/metrics/psi_margin_90_turn_yardstick.json, data/metrics/psi_margin_90_turn_seeds8_15_yardstick.json]
+    ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
+    agent.gamma 0.98, seeds 0-23: [data/metrics/gamma_098_yardstick.json, data/metrics/gamma_098_seeds8_15_yardstick.json, data/metrics/gamma_098_seeds16_23_yardstick.json]
+    calibrate.psi_margin 0.9 (γ 0.98), seeds 0-15: [data/metrics/psi_margin_90_turn_yardstick.json, data/metrics/psi_margin_90_turn_seeds8_15_yardstick.json]
     three actions (β 0.9), seeds 0-23: [data/metrics/three_actions_beta_09_yardstick.json, data/metrics/three_actions_beta_09_seeds8_15_yardstick.json, data/metrics/three_actions_beta_09_seeds16_23_yardstick.json]
     agent.advantage_gap 0.9 (and the turn), seeds 0-23: [data/metrics/advantage_09_yardstick.json, data/metrics/advantage_09_seeds8_15_yardstick.json, data/metrics/advantage_09_seeds16_23_yardstick.json]
     agent.advantage_gap 0.5 (three actions), seeds 0-15: [data/metrics/advantage_05_yardstick.json, data/metrics/advantage_05_seeds8_15_yardstick.json]

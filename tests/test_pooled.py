@@ -106,7 +106,7 @@ def test_a_listed_file_that_is_missing_is_one_line(tmp_path, params):
         pooled_runs(params.model_copy(update={"analyze": analyze}))
 
 
-def test_fewer_seed_sets_are_paired_with_the_references_first_ones():
+def test_the_seed_sets_both_ran_are_paired():
     runs = {
         "ours": [metrics(A0, A0, A0), metrics(A1, A1, A1)],
         "first set only": [metrics(B0, B0, B0)],
@@ -117,3 +117,6 @@ def test_fewer_seed_sets_are_paired_with_the_references_first_ones():
     assert d["trials"] == 8
     assert d["spl"] == interval(np.subtract(B0, A0), 0.95, 2000, 7).as_dict()
     assert "difference" not in out["second set only"]
+    more = pooled({"ours": [metrics(A0, A0, A0)], "more": runs["ours"]}, 0.95, 2000, 7)["more"]
+    assert more["trials"] == 16 and more["difference"]["trials"] == 8
+    assert more["difference"]["spl"] == interval(np.subtract(A0, A0), 0.95, 2000, 7).as_dict()

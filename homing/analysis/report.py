@@ -326,8 +326,8 @@ def _pooled(pooled: dict[str, dict]) -> list[str]:
         "",
         "Each configuration's runs on several seed sets, measured on the same yardstick, as one "
         "sample of trials (`analyze.pooled`). Δ: the difference to the first row, "
-        f"`{reference}`, paired by seed (trial by trial; a configuration run on fewer seed sets "
-        "is paired with the first row's trials on those sets, their count in brackets); an "
+        f"`{reference}`, paired by seed (trial by trial, on the seed sets both ran; where those "
+        "are not all of either row's, the paired trials' count is in brackets); an "
         "interval that excludes 0 is a resolved difference.",
         "",
         "| configuration | runs | trials | greedy: success from the held-out starts | greedy: SPL | "
@@ -339,7 +339,8 @@ def _pooled(pooled: dict[str, dict]) -> list[str]:
         d = e.get("difference")
         if d:
             paired = d.get("trials", e["trials"])
-            fewer = f" ({paired} trials)" if paired < pooled[reference]["trials"] else ""
+            whole = paired == e["trials"] == pooled[reference]["trials"]
+            fewer = "" if whole else f" ({paired} trials)"
             cells = (_points(d["success"]), _points(d["spl"], False), _points(d["catchment"]))
             against = " | ".join(c + fewer for c in cells)
         else:

@@ -6,8 +6,9 @@ the same yardstick adds trials. A trial is the unit that varies (``homing.experi
 so pooling concatenates the runs' per-trial figures and bootstraps them together. A paired
 difference against the reference configuration (the first one listed) subtracts trial by trial:
 it needs every configuration's runs to list the reference's seed sets in the same order
-(``analyze.pooled``); one that lists only the first k of them is paired with those k, and one
-whose runs hold other trial counts than the reference's at the same positions is not paired.
+(``analyze.pooled``). Where one of the two lists more seed sets than the other, the first k
+both list are paired; a configuration whose runs hold other trial counts than the reference's
+at the same positions is not paired.
 """
 
 from __future__ import annotations
@@ -70,12 +71,13 @@ def pooled(
             "training_start_successes": int(np.nansum(mine["training_start"])),
             "stable_trials": int(np.nansum(mine["stable"])),
         }
-        if label != reference and [len(f["success"]) for f in files] == counts[: len(files)]:
-            ref = joined(per[reference][: len(files)])  # the seed sets both ran
+        both = min(len(files), len(counts))  # the seed sets both ran
+        if label != reference and [len(f["success"]) for f in files[:both]] == counts[:both]:
+            ref, paired = joined(per[reference][:both]), joined(files[:both])
             entry["difference"] = {
                 "reference": reference,
-                "trials": entry["trials"],
-                **{k: est(mine[k] - ref[k]) for k in MEASURES},
+                "trials": int(len(paired["success"])),
+                **{k: est(paired[k] - ref[k]) for k in MEASURES},
             }
         out[label] = entry
     return out
