@@ -317,6 +317,7 @@ analyze:
                                    #   keep their last θ; every row but ours' ran at agent.gamma 0.98)
     paper (section V, seeds 0-7 x 500): data/metrics/paper_yardstick.json   # README, "Measuring another run"
     ours, seeds 8-15 (the same configuration, another eight seeds): data/metrics/seeds8_15_yardstick.json
+    ours, seeds 16-23: data/metrics/seeds16_23_yardstick.json
     ours with agent.gamma 0.98, seeds 0-7: data/metrics/gamma_098_yardstick.json
     ours with agent.gamma 0.98, seeds 8-15: data/metrics/gamma_098_seeds8_15_yardstick.json
     ours with agent.gamma 0.98, seeds 16-23: data/metrics/gamma_098_seeds16_23_yardstick.json
@@ -355,7 +356,7 @@ analyze:
                                    #   label -> its runs' evaluate metrics; each label is set against the
                                    #   first one by seed, so each lists the first one's seed sets (or the
                                    #   first k of them) in its order
-    ours, seeds 0-15: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json]
+    ours, seeds 0-23: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json, data/metrics/seeds16_23_yardstick.json]
     agent.gamma 0.98, seeds 0-23: [data/metrics/gamma_098_yardstick.json, data/metrics/gamma_098_seeds8_15_yardstick.json, data/metrics/gamma_098_seeds16_23_yardstick.json]
     calibrate.psi_margin 0.9 (γ 0.98), seeds 0-15: [data/metrics/psi_margin_90_turn_yardstick.json, data/metrics/psi_margin_90_turn_seeds8_15_yardstick.json]
     three actions (β 0.9), seeds 0-23: [data/metrics/three_actions_beta_09_yardstick.json, data/metrics/three_actions_beta_09_seeds8_15_yardstick.json, data/metrics/three_actions_beta_09_seeds16_23_yardstick.json]
