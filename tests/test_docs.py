@@ -283,7 +283,9 @@ def dvc_outputs() -> set[str]:
 
 
 def pages() -> list[Path]:
-    return [README, *sorted(DOCS.glob("*.md"))]
+    """The hand-written pages and the pipeline's reports, whose links point into both."""
+    reports = [p for p in (ROOT / "data/report.md", ROOT / "data/study.md") if p.exists()]
+    return [README, *sorted(DOCS.glob("*.md")), *reports]
 
 
 def broken_links() -> list[str]:

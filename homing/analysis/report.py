@@ -25,10 +25,11 @@ TARGETS = {
     "home_last": 0.95,
     "train_steps_factor": 1.5,
     "train_steps_base": 590_861,
+    "make_run_minutes": 35,
 }
 """The project's targets: on the yardstick (greedy policy, held-out starts and catchment grid),
-each trial's share home in its last training episodes from the training start, and the env
-steps of training (a factor of a base)."""
+each trial's share home in its last training episodes from the training start, the env steps
+of training (a factor of a base), and the wall time of a fresh clone's ``make run``."""
 
 
 def _ci(e: dict | None, pct: bool = True, fmt: str = ".2f") -> str:
@@ -161,6 +162,7 @@ def render(
     ]
     lines += _yardstick_targets(g, catch, descent, stab, n)
     lines += [
+        _wall_time_row(),
         "",
         "Where a target is missed: what was tried, run by run, is in "
         "[docs/notebook.md](../docs/notebook.md#2026-12-15--the-committed-run-against-the-targets); "
@@ -268,6 +270,16 @@ def _train_steps_row(train: dict, episodes: int) -> str:
     )
 
 
+def _wall_time_row() -> str:
+    """The wall-time target, which the pipeline cannot measure without giving up its bytes."""
+    return (
+        f"| `make run` as a whole under {TARGETS['make_run_minutes']} minutes on the 2-core "
+        "machine | not measured by the pipeline: its outputs hold no wall times, so that the "
+        "same seeds give the same bytes; each fresh clone's `make run` is timed in the "
+        "README's [Speed](../README.md#speed) table | see there |"
+    )
+
+
 def _home_last_row(stab: dict, n: int) -> str:
     """Every trial home in at least TARGETS["home_last"] of its last training episodes."""
     target = TARGETS["home_last"]
@@ -338,7 +350,7 @@ def _pooled(pooled: dict[str, dict]) -> list[str]:
     for label, e in pooled.items():
         d = e.get("difference")
         if d:
-            paired = d.get("trials", e["trials"])
+            paired = d["trials"]
             whole = paired == e["trials"] == pooled[reference]["trials"]
             fewer = "" if whole else f" ({paired} trials)"
             cells = (_points(d["success"]), _points(d["spl"], False), _points(d["catchment"]))
