@@ -354,8 +354,8 @@ analyze:
     ours on three image strips (β 0), seeds 8-15: data/metrics/strips_seeds8_15_yardstick.json
   pooled:                          # one configuration's seed sets pooled (data/metrics/pooled.json):
                                    #   label -> its runs' evaluate metrics; each label is set against the
-                                   #   first one by seed, so each lists the first one's seed sets (or the
-                                   #   first k of them) in its order
+                                   #   first one by seed, so each lists the first one's seed sets in its
+                                   #   order; where one lists fewer or more, the sets both list are paired
     ours, seeds 0-23: [data/metrics/evaluate.json, data/metrics/seeds8_15_yardstick.json, data/metrics/seeds16_23_yardstick.json]
     agent.gamma 0.98, seeds 0-23: [data/metrics/gamma_098_yardstick.json, data/metrics/gamma_098_seeds8_15_yardstick.json, data/metrics/gamma_098_seeds16_23_yardstick.json]
     calibrate.psi_margin 0.9 (γ 0.98), seeds 0-15: [data/metrics/psi_margin_90_turn_yardstick.json, data/metrics/psi_margin_90_turn_seeds8_15_yardstick.json]
